@@ -1,0 +1,175 @@
+//! The panic boundary and the checks every pointer goes through before it is dereferenced.
+
+use super::error::{self, Failure, Place};
+use super::types::{cook_torrance_material, cook_torrance_status};
+use crate::model::{Distribution, Flags, Form, Fresnel, Masking, Material};
+use std::mem::{align_of, size_of};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// Wraps the body of an exported function: a caught panic becomes
+/// `COOK_TORRANCE_STATUS_PANIC` (or the given neutral value), a `Failure` becomes its status
+/// and this thread's last-error message, prefixed with the function's name.
+///
+/// - `ffi_boundary!("name", { body returning Result<(), Failure> })` returns a status.
+/// - `ffi_boundary!("name", on_panic = value, { body returning T })` returns `T`.
+macro_rules! ffi_boundary {
+    ($function:literal, on_panic = $on_panic:expr, $body:block) => {
+        $crate::ffi::boundary::run_value($function, $on_panic, || $body)
+    };
+    ($function:literal, $body:block) => {
+        $crate::ffi::boundary::run(
+            $function,
+            || -> ::std::result::Result<(), $crate::ffi::error::Failure> { $body },
+        )
+    };
+}
+pub(crate) use ffi_boundary;
+
+/// `&*ptr`, checked: NULL and misaligned pointers are failures naming the argument.
+macro_rules! try_ref {
+    ($ptr:ident) => {
+        // SAFETY: the caller of the exported function promises that a non-NULL pointer points
+        // to a readable object; NULL and misalignment are checked.
+        unsafe { $crate::ffi::boundary::checked(($ptr).cast_mut(), stringify!($ptr)).map(|p| &*p)? }
+    };
+}
+pub(crate) use try_ref;
+
+/// A checked pointer to the output object of a single-result function.
+macro_rules! try_out {
+    ($ptr:ident) => {
+        $crate::ffi::boundary::checked($ptr, stringify!($ptr))?
+    };
+}
+pub(crate) use try_out;
+
+#[doc(hidden)]
+pub(crate) fn run(
+    function: &'static str,
+    body: impl FnOnce() -> Result<(), Failure>,
+) -> cook_torrance_status {
+    match catch_unwind(AssertUnwindSafe(|| {
+        #[cfg(feature = "test-hooks")]
+        super::test_hooks::maybe_panic();
+        body()
+    })) {
+        Ok(Ok(())) => cook_torrance_status::Ok,
+        Ok(Err(failure)) => {
+            error::record(function, &failure);
+            failure.status()
+        }
+        Err(_) => {
+            error::record(
+                function,
+                &"internal error (a Rust panic was caught); please report it",
+            );
+            cook_torrance_status::Panic
+        }
+    }
+}
+
+#[doc(hidden)]
+pub(crate) fn run_value<T>(function: &'static str, on_panic: T, body: impl FnOnce() -> T) -> T {
+    catch_unwind(AssertUnwindSafe(body)).unwrap_or_else(|_| {
+        error::record(
+            function,
+            &"internal error (a Rust panic was caught); please report it",
+        );
+        on_panic
+    })
+}
+
+/// `ptr` if it is non-NULL and aligned for `T`.
+pub(crate) fn checked<T>(ptr: *mut T, name: &'static str) -> Result<*mut T, Failure> {
+    if ptr.is_null() {
+        Err(Failure::Null(name))
+    } else if !ptr.is_aligned() {
+        Err(Failure::Misaligned(name))
+    } else {
+        Ok(ptr)
+    }
+}
+
+/// The bytes `[start, end)` of a caller's array, for overlap checks.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Span {
+    start: usize,
+    end: usize,
+    name: &'static str,
+}
+
+/// The span of `count` elements at `ptr` (non-NULL, aligned, inside the address space).
+pub(crate) fn span<T>(ptr: *const T, count: usize, name: &'static str) -> Result<Span, Failure> {
+    let ptr = checked(ptr.cast_mut(), name)?;
+    let start = ptr as usize;
+    let end = count
+        .checked_mul(size_of::<T>())
+        .filter(|&bytes| bytes <= isize::MAX as usize)
+        .and_then(|bytes| start.checked_add(bytes))
+        .ok_or(Failure::TooLarge(name))?;
+    Ok(Span { start, end, name })
+}
+
+impl Span {
+    /// The span of no bytes, which overlaps nothing.
+    pub(crate) const EMPTY: Span = Span {
+        start: 0,
+        end: 0,
+        name: "",
+    };
+
+    fn overlaps(&self, other: &Span) -> bool {
+        self.start < other.end && other.start < self.end
+    }
+}
+
+/// Every output disjoint from every input and from every other output.
+pub(crate) fn ensure_disjoint(outputs: &[Span], inputs: &[Span]) -> Result<(), Failure> {
+    for (i, out) in outputs.iter().enumerate() {
+        let others = inputs.iter().chain(&outputs[i + 1..]);
+        if let Some(other) = others.into_iter().find(|s| out.overlaps(s)) {
+            return Err(Failure::Overlap(out.name, other.name));
+        }
+    }
+    Ok(())
+}
+
+/// The slice behind a span checked by [`span`].
+///
+/// # Safety
+/// `ptr` and `count` are those `span` checked, and the caller of the exported function promises
+/// that they denote readable memory that nothing writes during the call.
+pub(crate) unsafe fn slice<'a, T>(ptr: *const T, count: usize) -> &'a [T] {
+    // SAFETY: non-NULL, aligned and sized as checked; readable by the caller's promise.
+    unsafe { std::slice::from_raw_parts(ptr, count) }
+}
+
+/// The mutable slice behind a span checked by [`span`] and [`ensure_disjoint`].
+///
+/// # Safety
+/// As for [`slice`], and writable; disjointness from every other slice of the call was checked.
+pub(crate) unsafe fn slice_mut<'a, T>(ptr: *mut T, count: usize) -> &'a mut [T] {
+    // SAFETY: as for `slice`; no other slice of this call aliases it.
+    unsafe { std::slice::from_raw_parts_mut(ptr, count) }
+}
+
+/// The model's view of a C material, after checking its enumerations, flags and ranges.
+pub(crate) fn material(raw: &cook_torrance_material, place: Place) -> Result<&Material, Failure> {
+    let unknown = |field, value| Failure::UnknownEnum {
+        material: place,
+        field,
+        value,
+    };
+    Form::from_u32(raw.form).ok_or_else(|| unknown("form", raw.form))?;
+    Distribution::from_u32(raw.distribution)
+        .ok_or_else(|| unknown("distribution", raw.distribution))?;
+    Masking::from_u32(raw.masking).ok_or_else(|| unknown("masking", raw.masking))?;
+    Fresnel::from_u32(raw.fresnel).ok_or_else(|| unknown("fresnel", raw.fresnel))?;
+    Flags::from_bits(raw.flags).ok_or_else(|| unknown("flags", raw.flags))?;
+    const _: () = assert!(align_of::<Material>() == align_of::<cook_torrance_material>());
+    // SAFETY: the layouts are identical (asserted in `types`), and every enumeration field was
+    // just checked to hold a discriminant of its Rust enum and the flags known bits.
+    let m = unsafe { &*std::ptr::from_ref(raw).cast::<Material>() };
+    m.validate().map_err(|e| Failure::Material(place, e))?;
+    Ok(m)
+}

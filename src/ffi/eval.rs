@@ -1,0 +1,274 @@
+//! Evaluation: one direction pair, its factors, and the three batch layouts.
+
+use super::boundary::{
+    Span, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span, try_out, try_ref,
+};
+use super::error::{Failure, Place};
+use super::types::{
+    cook_torrance_material, cook_torrance_rgb, cook_torrance_rgb_soa, cook_torrance_status,
+    cook_torrance_terms, cook_torrance_vec3, cook_torrance_vec3_soa,
+};
+use crate::batch::{self, RgbSlicesMut, Vec3Slices};
+use crate::model::{self, Geometry, Material};
+use glam::Vec3;
+use std::os::raw::c_float;
+
+/// The geometry of one call, or the failure naming the first bad direction.
+fn geometry(
+    m: &Material,
+    n: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+) -> Result<Geometry, Failure> {
+    let (n, l, v) = (Vec3::from(n), Vec3::from(l), Vec3::from(v));
+    for (name, w) in [("n", n), ("l", l), ("v", v)] {
+        if !model::is_valid_direction(w) {
+            return Err(Failure::Direction(name));
+        }
+    }
+    Geometry::new(n, l, v, m.two_sided()).ok_or(Failure::Direction("n"))
+}
+
+/// Evaluates material `*m` for normal `n`, light direction `l` and view direction `v` and
+/// writes the reflected radiance per unit incident radiance (what a renderer multiplies a
+/// light's intensity by) to `*out`. The vectors share any frame and need not be unit length.
+/// The result is 0 when `n·l <= 0` or `n·v <= 0` (after the two-sided flip); it is finite and
+/// non-negative (an overflowing value saturates at `FLT_MAX`).
+///
+/// Errors: NULL `m` or `out`; an invalid material; a zero or non-finite vector
+/// (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_rgb`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    out: *mut cook_torrance_rgb,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        let rgb = model::eval_geometry(m, &geometry(m, n, l, v)?).total();
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(rgb.into()) };
+        Ok(())
+    })
+}
+
+/// As `cook_torrance_eval`, but writes the factors of the evaluation (`cook_torrance_terms`)
+/// to `*out`. `out->specular + out->diffuse` is what `cook_torrance_eval` returns.
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_terms`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval_terms(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    out: *mut cook_torrance_terms,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval_terms", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        let terms = model::eval_geometry(m, &geometry(m, n, l, v)?);
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(terms.into()) };
+        Ok(())
+    })
+}
+
+/// Evaluates `count` elements with one material: `out[i]` is the result for `n[i]`, `l[i]`,
+/// `v[i]` (arrays of structures). `count == 0` succeeds at once, whatever the pointers.
+///
+/// An invalid element (zero or non-finite vector) gets (0, 0, 0), the others are still
+/// evaluated, and the call returns `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` with the first bad
+/// index in the last error. A NULL or misaligned pointer, an invalid material, or an `out`
+/// overlapping an input writes nothing.
+///
+/// # Safety
+/// Each pointer is NULL or points to `count` readable (for `out`, writable) elements that no
+/// other thread writes during the call.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval_batch(
+    m: *const cook_torrance_material,
+    n: *const cook_torrance_vec3,
+    l: *const cook_torrance_vec3,
+    v: *const cook_torrance_vec3,
+    out: *mut cook_torrance_rgb,
+    count: usize,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval_batch", {
+        if count == 0 {
+            return Ok(());
+        }
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let inputs = [
+            span(n, count, "n")?,
+            span(l, count, "l")?,
+            span(v, count, "v")?,
+        ];
+        ensure_disjoint(&[span(out, count, "out")?], &inputs)?;
+        // SAFETY: every span was checked (non-NULL, aligned, in range) and `out` is disjoint
+        // from the inputs; cook_torrance_vec3 and cook_torrance_rgb have Vec3's layout.
+        let (n, l, v, out) = unsafe {
+            (
+                slice(n.cast::<Vec3>(), count),
+                slice(l.cast::<Vec3>(), count),
+                slice(v.cast::<Vec3>(), count),
+                slice_mut(out.cast::<Vec3>(), count),
+            )
+        };
+        batch::eval_aos(m, n, l, v, out).map_err(Failure::Elements)
+    })
+}
+
+/// The spans of the three coordinate arrays of `soa`.
+fn soa_spans(
+    soa: &cook_torrance_vec3_soa,
+    count: usize,
+    names: [&'static str; 3],
+) -> Result<[Span; 3], Failure> {
+    Ok([
+        span(soa.x, count, names[0])?,
+        span(soa.y, count, names[1])?,
+        span(soa.z, count, names[2])?,
+    ])
+}
+
+/// The slices of the coordinate arrays of `soa`.
+///
+/// # Safety
+/// `soa_spans(soa, count, …)` succeeded, and the arrays are readable for the call.
+unsafe fn soa_slices<'a>(soa: &cook_torrance_vec3_soa, count: usize) -> Vec3Slices<'a> {
+    // SAFETY: checked by soa_spans; readable by the caller's promise.
+    unsafe {
+        Vec3Slices {
+            x: slice(soa.x, count),
+            y: slice(soa.y, count),
+            z: slice(soa.z, count),
+        }
+    }
+}
+
+/// As `cook_torrance_eval_batch` with structures of arrays: element `i` is
+/// `(n.x[i], n.y[i], n.z[i])` and so on, and its result goes to `out.r[i]`, `out.g[i]`,
+/// `out.b[i]`. No output array may overlap an input array or another output array.
+///
+/// # Safety
+/// Each of the twelve arrays is NULL or holds `count` readable (for `out`, writable) floats
+/// that no other thread writes during the call.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval_batch_soa(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3_soa,
+    l: cook_torrance_vec3_soa,
+    v: cook_torrance_vec3_soa,
+    out: cook_torrance_rgb_soa,
+    count: usize,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval_batch_soa", {
+        if count == 0 {
+            return Ok(());
+        }
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let [nx, ny, nz] = soa_spans(&n, count, ["n.x", "n.y", "n.z"])?;
+        let [lx, ly, lz] = soa_spans(&l, count, ["l.x", "l.y", "l.z"])?;
+        let [vx, vy, vz] = soa_spans(&v, count, ["v.x", "v.y", "v.z"])?;
+        let outputs = [
+            span(out.r.cast_const(), count, "out.r")?,
+            span(out.g.cast_const(), count, "out.g")?,
+            span(out.b.cast_const(), count, "out.b")?,
+        ];
+        ensure_disjoint(&outputs, &[nx, ny, nz, lx, ly, lz, vx, vy, vz])?;
+        // SAFETY: every span was checked, the outputs are disjoint from everything else.
+        let (n, l, v, out) = unsafe {
+            let out: [*mut c_float; 3] = [out.r, out.g, out.b];
+            (
+                soa_slices(&n, count),
+                soa_slices(&l, count),
+                soa_slices(&v, count),
+                RgbSlicesMut {
+                    r: slice_mut(out[0], count),
+                    g: slice_mut(out[1], count),
+                    b: slice_mut(out[2], count),
+                },
+            )
+        };
+        batch::eval_soa(m, n, l, v, out).map_err(Failure::Elements)
+    })
+}
+
+/// As `cook_torrance_eval_batch` with one material per element: element `i` uses
+/// `materials[material_ids[i]]`. An id `>= material_count` makes the element invalid (it gets
+/// 0 and the call returns `COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). All `material_count`
+/// materials are validated first; an invalid one writes nothing. `materials` may be NULL when
+/// `material_count == 0` (every element is then invalid).
+///
+/// # Safety
+/// `materials` is NULL or points to `material_count` readable materials; every other pointer
+/// is NULL or points to `count` readable (for `out`, writable) elements; nothing is written by
+/// another thread during the call.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval_batch_indexed(
+    materials: *const cook_torrance_material,
+    material_count: usize,
+    material_ids: *const u32,
+    n: *const cook_torrance_vec3,
+    l: *const cook_torrance_vec3,
+    v: *const cook_torrance_vec3,
+    out: *mut cook_torrance_rgb,
+    count: usize,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval_batch_indexed", {
+        if count == 0 {
+            return Ok(());
+        }
+        let inputs = [
+            span(material_ids, count, "material_ids")?,
+            span(n, count, "n")?,
+            span(l, count, "l")?,
+            span(v, count, "v")?,
+            // NULL is fine when there are no materials.
+            if material_count == 0 {
+                Span::EMPTY
+            } else {
+                span(materials, material_count, "materials")?
+            },
+        ];
+        ensure_disjoint(&[span(out, count, "out")?], &inputs)?;
+        let raw_materials: &[cook_torrance_material] = if material_count == 0 {
+            &[]
+        } else {
+            // SAFETY: checked by `span`; readable by the caller's promise.
+            unsafe { slice(materials, material_count) }
+        };
+        for (i, raw) in raw_materials.iter().enumerate() {
+            material(raw, Place::Indexed(i))?;
+        }
+        // SAFETY: every material was validated above, and `Material` has the layout of
+        // `cook_torrance_material` (see `boundary::material`).
+        let materials = unsafe { slice(raw_materials.as_ptr().cast::<Material>(), material_count) };
+        // SAFETY: every span was checked and `out` is disjoint from all inputs.
+        let (ids, n, l, v, out) = unsafe {
+            (
+                slice(material_ids, count),
+                slice(n.cast::<Vec3>(), count),
+                slice(l.cast::<Vec3>(), count),
+                slice(v.cast::<Vec3>(), count),
+                slice_mut(out.cast::<Vec3>(), count),
+            )
+        };
+        batch::eval_indexed(materials, ids, n, l, v, out).map_err(Failure::Elements)
+    })
+}

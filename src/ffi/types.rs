@@ -1,0 +1,293 @@
+//! The plain-data types and constants of the C ABI.
+
+use crate::model::{Material, Terms};
+use glam::Vec3;
+use std::mem::{align_of, offset_of, size_of};
+use std::os::raw::c_float;
+
+/// The result of every fallible function. Values are never reused or renumbered.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[must_use]
+pub enum cook_torrance_status {
+    /// Success.
+    Ok = 0,
+    /// A required pointer was NULL.
+    NullPointer = 1,
+    /// A non-material argument is invalid: non-finite or zero vector, overlapping or misaligned
+    /// buffers, bad size, unknown name or file extension.
+    InvalidArgument = 2,
+    /// A material field is out of range (see `cook_torrance_material`).
+    InvalidMaterial = 3,
+    /// A file could not be written.
+    Io = 4,
+    /// An internal error was caught; please report it.
+    Panic = 5,
+}
+
+/// `COOK_TORRANCE_FORM_*`: `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form
+/// (Walter et al. 2007; Cook–Torrance's SIGGRAPH 1981 printing). The default.
+pub const COOK_TORRANCE_FORM_PHYSICAL: u32 = 0;
+/// `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG 1(1),
+/// 1982: four times the physical specular term.
+pub const COOK_TORRANCE_FORM_TOG1982: u32 = 1;
+/// `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`: the lecture's `I = amb + dif + k_s I_s S`,
+/// `S = F·D·G/(n·v)`. Equals π × PHYSICAL.
+pub const COOK_TORRANCE_FORM_LECTURE: u32 = 2;
+
+/// `COOK_TORRANCE_DISTRIBUTION_*`: Beckmann, `D_n = exp(−tan²δ/m²)/(π m² cos⁴δ)`; `m` is the
+/// RMS slope of the facets. The default.
+pub const COOK_TORRANCE_DISTRIBUTION_BECKMANN: u32 = 0;
+/// GGX (Trowbridge–Reitz), `D_n = m²/(π cos⁴δ (m² + tan²δ)²)`; `m` is α.
+pub const COOK_TORRANCE_DISTRIBUTION_GGX: u32 = 1;
+/// Blinn–Phong, `D_n = (e + 2)/(2π) cos^e δ` with `e = max(0, 2/m² − 2)`.
+pub const COOK_TORRANCE_DISTRIBUTION_BLINN_PHONG: u32 = 2;
+
+/// `COOK_TORRANCE_MASKING_*`: the V-cavity term of Cook–Torrance and Blinn,
+/// `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`. The default.
+pub const COOK_TORRANCE_MASKING_V_CAVITY: u32 = 0;
+/// Height-correlated Smith, `G = 1/(1 + Λ(v) + Λ(l))`, with the exact `Λ` of the distribution.
+pub const COOK_TORRANCE_MASKING_SMITH: u32 = 1;
+
+/// `COOK_TORRANCE_FRESNEL_*`: exact unpolarized dielectric Fresnel with real index `eta`.
+/// The default.
+pub const COOK_TORRANCE_FRESNEL_DIELECTRIC: u32 = 0;
+/// Exact unpolarized Fresnel for the complex index `eta + i k`.
+pub const COOK_TORRANCE_FRESNEL_CONDUCTOR: u32 = 1;
+/// Schlick's `F0 + (1 − F0)(1 − c)⁵`, `F0 = ((η−1)² + k²)/((η+1)² + k²)`.
+pub const COOK_TORRANCE_FRESNEL_SCHLICK: u32 = 2;
+/// `F = 1`, for energy tests and teaching.
+pub const COOK_TORRANCE_FRESNEL_ONE: u32 = 3;
+
+/// Flag bit: if `n·v < 0`, `n` is negated before evaluation.
+pub const COOK_TORRANCE_FLAG_TWO_SIDED: u32 = 1;
+
+/// `COOK_TORRANCE_LOBE_*`: the lobe a sample was drawn from: diffuse.
+pub const COOK_TORRANCE_LOBE_DIFFUSE: u32 = 0;
+/// The specular lobe.
+pub const COOK_TORRANCE_LOBE_SPECULAR: u32 = 1;
+
+/// The version of the ABI described by this header; `cook_torrance_abi_version()` returns the
+/// version of the library actually loaded.
+pub const COOK_TORRANCE_ABI_VERSION: u32 = 1;
+
+/// A direction or position, 12 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct cook_torrance_vec3 {
+    /// x.
+    pub x: c_float,
+    /// y.
+    pub y: c_float,
+    /// z.
+    pub z: c_float,
+}
+
+/// A linear RGB colour, 12 bytes. Nothing is clamped to [0, 1].
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct cook_torrance_rgb {
+    /// Red.
+    pub r: c_float,
+    /// Green.
+    pub g: c_float,
+    /// Blue.
+    pub b: c_float,
+}
+
+/// A material: 80 bytes, 4-byte aligned. Get one from `cook_torrance_material_default` or
+/// `cook_torrance_material_preset`, then change fields.
+///
+/// Validation (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, checked by every function that takes a
+/// material): any non-finite float; `roughness <= 0`; `weight2` outside [0, 1];
+/// `roughness2 <= 0` when `weight2 > 0`; negative `diffuse`, `specular` or `k`; `eta <= 0`;
+/// unknown `form`, `distribution`, `masking` or `fresnel`; unknown flag bits.
+///
+/// Evaluation clamps (documented, not errors): roughness to [1e-4, 1e4]; `eta` to [1e-3, 1e3]
+/// and `k` to [0, 1e3] inside the Fresnel term.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct cook_torrance_material {
+    /// `COOK_TORRANCE_FORM_*`. Default `COOK_TORRANCE_FORM_PHYSICAL`.
+    pub form: u32,
+    /// `COOK_TORRANCE_DISTRIBUTION_*`. Default `COOK_TORRANCE_DISTRIBUTION_BECKMANN`.
+    pub distribution: u32,
+    /// `COOK_TORRANCE_MASKING_*`. Default `COOK_TORRANCE_MASKING_V_CAVITY`.
+    pub masking: u32,
+    /// `COOK_TORRANCE_FRESNEL_*`. Default `COOK_TORRANCE_FRESNEL_DIELECTRIC`.
+    pub fresnel: u32,
+    /// `COOK_TORRANCE_FLAG_*` bits. Default 0.
+    pub flags: u32,
+    /// `m`: the Beckmann RMS slope; α for GGX; `e = 2/m² − 2` for Blinn–Phong. > 0. Default 0.3.
+    pub roughness: c_float,
+    /// `m` of the second lobe; > 0 when `weight2 > 0`. Default 0.3.
+    pub roughness2: c_float,
+    /// Weight of the second lobe, in [0, 1]: the specular term is
+    /// `(1 − weight2)·spec(roughness) + weight2·spec(roughness2)`. Default 0.
+    pub weight2: c_float,
+    /// Lambertian albedo `kd`, >= 0. Default (0.5, 0.5, 0.5).
+    pub diffuse: cook_torrance_rgb,
+    /// Specular scale `ks`, >= 0. Default (1, 1, 1).
+    pub specular: cook_torrance_rgb,
+    /// Refractive index per channel, > 0. Default (1.5, 1.5, 1.5).
+    pub eta: cook_torrance_rgb,
+    /// Extinction coefficient per channel (conductors), >= 0. Default (0, 0, 0).
+    pub k: cook_torrance_rgb,
+}
+
+/// The factors of one evaluation, for debugging and teaching (60 bytes). Below the horizon only
+/// the four cosines are set and the rest is 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct cook_torrance_terms {
+    /// `n·l` after normalization and the two-sided flip.
+    pub n_dot_l: c_float,
+    /// `n·v` after normalization and the two-sided flip.
+    pub n_dot_v: c_float,
+    /// `n·h`; 0 when `l = −v`.
+    pub n_dot_h: c_float,
+    /// `v·h`; 0 when `l = −v`.
+    pub v_dot_h: c_float,
+    /// The microfacet distribution as the form uses it (`D_n`, `π·D_n` for TOG1982,
+    /// `(π/4)·D_n` for LECTURE), mixed over the two lobes.
+    pub d: c_float,
+    /// Shadowing–masking: `G` for V-cavity, the `D`-weighted mean of the lobes' `G` for Smith.
+    pub g: c_float,
+    /// Fresnel reflectance at `v·h`.
+    pub f: cook_torrance_rgb,
+    /// The specular part of the result.
+    pub specular: cook_torrance_rgb,
+    /// The diffuse part of the result (`specular + diffuse` is what `cook_torrance_eval`
+    /// returns).
+    pub diffuse: cook_torrance_rgb,
+}
+
+/// Three arrays of coordinates (structure of arrays), each of `count` floats.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct cook_torrance_vec3_soa {
+    /// x coordinates.
+    pub x: *const c_float,
+    /// y coordinates.
+    pub y: *const c_float,
+    /// z coordinates.
+    pub z: *const c_float,
+}
+
+/// Three arrays of output channels (structure of arrays), each of `count` floats.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct cook_torrance_rgb_soa {
+    /// Red.
+    pub r: *mut c_float,
+    /// Green.
+    pub g: *mut c_float,
+    /// Blue.
+    pub b: *mut c_float,
+}
+
+// The FFI structs are seen as the model's types through pointer casts (after validation): the
+// layouts must agree field for field.
+macro_rules! assert_same_layout {
+    ($c:ty, $rust:ty, [$($field:ident),*]) => {
+        const _: () = {
+            assert!(size_of::<$c>() == size_of::<$rust>());
+            assert!(align_of::<$c>() == align_of::<$rust>());
+            $(assert!(offset_of!($c, $field) == offset_of!($rust, $field));)*
+        };
+    };
+}
+assert_same_layout!(cook_torrance_vec3, Vec3, [x, y, z]);
+assert_same_layout!(cook_torrance_rgb, Vec3, []);
+assert_same_layout!(
+    cook_torrance_material,
+    Material,
+    [
+        form,
+        distribution,
+        masking,
+        fresnel,
+        flags,
+        roughness,
+        roughness2,
+        weight2,
+        diffuse,
+        specular,
+        eta,
+        k
+    ]
+);
+const _: () = assert!(size_of::<cook_torrance_material>() == 80);
+const _: () = assert!(size_of::<cook_torrance_terms>() == 60);
+
+impl From<cook_torrance_vec3> for Vec3 {
+    #[inline]
+    fn from(v: cook_torrance_vec3) -> Self {
+        Vec3::new(v.x, v.y, v.z)
+    }
+}
+
+impl From<Vec3> for cook_torrance_rgb {
+    #[inline]
+    fn from(v: Vec3) -> Self {
+        cook_torrance_rgb {
+            r: v.x,
+            g: v.y,
+            b: v.z,
+        }
+    }
+}
+
+impl From<Vec3> for cook_torrance_vec3 {
+    #[inline]
+    fn from(v: Vec3) -> Self {
+        cook_torrance_vec3 {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
+    }
+}
+
+impl From<cook_torrance_rgb> for Vec3 {
+    #[inline]
+    fn from(c: cook_torrance_rgb) -> Self {
+        Vec3::new(c.r, c.g, c.b)
+    }
+}
+
+impl From<&Material> for cook_torrance_material {
+    fn from(m: &Material) -> Self {
+        cook_torrance_material {
+            form: m.form as u32,
+            distribution: m.distribution as u32,
+            masking: m.masking as u32,
+            fresnel: m.fresnel as u32,
+            flags: m.flags.bits(),
+            roughness: m.roughness,
+            roughness2: m.roughness2,
+            weight2: m.weight2,
+            diffuse: m.diffuse.into(),
+            specular: m.specular.into(),
+            eta: m.eta.into(),
+            k: m.k.into(),
+        }
+    }
+}
+
+impl From<Terms> for cook_torrance_terms {
+    #[inline]
+    fn from(t: Terms) -> Self {
+        cook_torrance_terms {
+            n_dot_l: t.n_dot_l,
+            n_dot_v: t.n_dot_v,
+            n_dot_h: t.n_dot_h,
+            v_dot_h: t.v_dot_h,
+            d: t.d,
+            g: t.g,
+            f: t.f.into(),
+            specular: t.specular.into(),
+            diffuse: t.diffuse.into(),
+        }
+    }
+}

@@ -1,0 +1,93 @@
+//! Microfacet normal distributions `D_n` (area-normalized: `∫ D_n(h) (n·h) dω_h = 1`) and the
+//! Smith `Λ` function that belongs to each.
+//!
+//! - Beckmann: `D_n = exp(−tan²θ_m/m²) / (π m² cos⁴θ_m)` (Beckmann & Spizzichino 1963, as used
+//!   by Cook & Torrance 1982 and normalized by Walter et al. 2007, eq. 25);
+//!   `Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π)`, `a = 1/(m tanθ)` (Walter et al. 2007, eq. 27).
+//! - GGX / Trowbridge–Reitz: `D_n = m² / (π cos⁴θ_m (m² + tan²θ_m)²)` (Walter et al. 2007,
+//!   eq. 33); `Λ = (√(1 + m² tan²θ) − 1)/2` (Heitz 2014, eq. 72).
+//! - Blinn–Phong: `D_n = (e + 2)/(2π) cos^e θ_m`, `e = max(0, 2/m² − 2)` (Blinn 1977;
+//!   normalization and the Beckmann match from Walter et al. 2007, §5.2); `Λ` is Beckmann's with
+//!   `m = √(2/(e + 2))`.
+//!
+//! Every function takes `cos θ` and `sin²θ` rather than `tan²θ`: the forms below stay finite at
+//! the horizon, where `tan²θ` overflows.
+
+use super::material::Distribution;
+use super::math::{FRAC_1_SQRT_PI, erfc, sqr};
+use std::f32::consts::PI;
+
+/// `exp(−x)` for `x` beyond this is below `f32`'s smallest normal: Beckmann's `D` is then zero to
+/// `f32` precision (below 1e-10 of its peak for any clamped roughness).
+const MAX_BECKMANN_EXPONENT: f32 = 87.0;
+
+/// Blinn–Phong's exponent `e = 2/m² − 2` for roughness `m`, 0 for `m >= 1`.
+#[inline]
+#[must_use]
+pub fn blinn_phong_exponent(m: f32) -> f32 {
+    (2.0 / sqr(m) - 2.0).max(0.0)
+}
+
+impl Distribution {
+    /// `D_n(θ_m)` for roughness `m > 0`, given `cos θ_m > 0` and `sin²θ_m`.
+    #[inline]
+    #[must_use]
+    pub fn d(self, m: f32, cos_theta_m: f32, sin2_theta_m: f32) -> f32 {
+        let cos2_theta_m = sqr(cos_theta_m);
+        match self {
+            Distribution::Beckmann => {
+                let m2 = sqr(m);
+                let x = sin2_theta_m / (cos2_theta_m * m2);
+                // Far in the tail exp underflows and 1/cos⁴ may overflow: 0 before 0·∞.
+                if !(x < MAX_BECKMANN_EXPONENT) {
+                    return 0.0;
+                }
+                (-x).exp() / (PI * m2 * sqr(cos2_theta_m))
+            }
+            // cos⁴θ (m² + tan²θ)² = (m² cos²θ + sin²θ)²: no tangent, finite at the horizon.
+            Distribution::Ggx => {
+                let m2 = sqr(m);
+                m2 / (PI * sqr(m2 * cos2_theta_m + sin2_theta_m))
+            }
+            Distribution::BlinnPhong => {
+                let e = blinn_phong_exponent(m);
+                // cos^e amplifies the rounding of cos θ_m e-fold; near the peak take ln cos from
+                // sin², which keeps its relative precision there.
+                let ln_cos = if cos2_theta_m > 0.5 {
+                    0.5 * (-sin2_theta_m).ln_1p()
+                } else {
+                    cos_theta_m.ln()
+                };
+                (e + 2.0) / (2.0 * PI) * (e * ln_cos).exp()
+            }
+        }
+    }
+
+    /// Smith's `Λ(θ)` for roughness `m > 0`, given `cos θ > 0` and `sin²θ`.
+    #[inline]
+    #[must_use]
+    pub fn lambda(self, m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
+        match self {
+            Distribution::Beckmann => beckmann_lambda(m, cos_theta, sin2_theta),
+            // (√(1 + m² tan²θ) − 1)/2 rewritten without the cancellation near θ = 0:
+            // m² sin²θ / (2 cos θ (√(cos²θ + m² sin²θ) + cos θ)).
+            Distribution::Ggx => {
+                let m2_sin2 = sqr(m) * sin2_theta;
+                m2_sin2 / (2.0 * cos_theta * ((sqr(cos_theta) + m2_sin2).sqrt() + cos_theta))
+            }
+            Distribution::BlinnPhong => {
+                let m_beckmann = (2.0 / (blinn_phong_exponent(m) + 2.0)).sqrt();
+                beckmann_lambda(m_beckmann, cos_theta, sin2_theta)
+            }
+        }
+    }
+}
+
+/// Beckmann's exact `Λ = (exp(−a²)/(a√π) − erfc(a))/2`, `a = cos θ/(m sin θ)`.
+#[inline]
+fn beckmann_lambda(m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
+    // At θ = 0, a = ∞ and both terms are exactly 0.
+    let a = cos_theta / (m * sin2_theta.sqrt());
+    // Λ >= 0; the difference of two nearly equal tails can round below.
+    0.5 * ((-a * a).exp() * FRAC_1_SQRT_PI / a - erfc(a)).max(0.0)
+}

@@ -1,0 +1,103 @@
+//! Fresnel reflectance, unpolarized, per channel, at `c = v·h`.
+//!
+//! - Dielectric: `F = ½ (g−c)²/(g+c)² · (1 + [c(g+c)−1]²/[c(g−c)+1]²)`, `g² = η² + c² − 1`,
+//!   `F = 1` when `g² <= 0` (Cook & Torrance 1982, eq. in §"The Fresnel term"; Walter et al. 2007,
+//!   eq. 22).
+//! - Conductor: the exact reflectance of a complex index `η + i k` from the *s* and *p*
+//!   amplitudes of the complex Snell law (Born & Wolf, *Principles of Optics*, §14.2).
+//! - Schlick 1994: `F0 + (1 − F0)(1 − c)⁵`, `F0 = ((η−1)² + k²)/((η+1)² + k²)`.
+
+use super::material::Fresnel;
+use super::math::{pow5, sqr};
+use glam::Vec3;
+
+/// `η` and `k` are evaluated clamped to `[MIN_INDEX, MAX_INDEX]` (`k` from 0): no material comes
+/// near, and inside it the squares and products below cannot overflow or underflow.
+const MIN_INDEX: f32 = 1e-3;
+const MAX_INDEX: f32 = 1e3;
+
+impl Fresnel {
+    /// `F` per channel at `cos_theta = v·h` in `(0, 1]`, for index `eta + i k`.
+    #[inline]
+    #[must_use]
+    pub fn eval(self, cos_theta: f32, eta: Vec3, k: Vec3) -> Vec3 {
+        let eta = eta.clamp(Vec3::splat(MIN_INDEX), Vec3::splat(MAX_INDEX));
+        let k = k.clamp(Vec3::ZERO, Vec3::splat(MAX_INDEX));
+        let per_channel = |f: fn(f32, f32, f32) -> f32| {
+            Vec3::new(
+                f(cos_theta, eta.x, k.x),
+                f(cos_theta, eta.y, k.y),
+                f(cos_theta, eta.z, k.z),
+            )
+        };
+        match self {
+            Fresnel::Dielectric => per_channel(|c, eta, _| dielectric(c, eta)),
+            Fresnel::Conductor => per_channel(conductor),
+            Fresnel::Schlick => per_channel(|c, eta, k| schlick(c, reflectance_at_normal(eta, k))),
+            Fresnel::One => Vec3::ONE,
+        }
+    }
+}
+
+/// `F0 = ((η−1)² + k²)/((η+1)² + k²)`, the reflectance at normal incidence.
+#[inline]
+#[must_use]
+pub fn reflectance_at_normal(eta: f32, k: f32) -> f32 {
+    (sqr(eta - 1.0) + sqr(k)) / (sqr(eta + 1.0) + sqr(k))
+}
+
+/// The dielectric Fresnel term of Cook & Torrance.
+#[inline]
+#[must_use]
+pub fn dielectric(c: f32, eta: f32) -> f32 {
+    // (η−1)(η+1) rather than η² − 1: exact-ish for η close to 1, where F is tiny.
+    let eta2_minus_1 = (eta - 1.0) * (eta + 1.0);
+    let g2 = eta2_minus_1 + sqr(c);
+    if g2 <= 0.0 {
+        return 1.0; // total internal reflection
+    }
+    let g_plus_c = g2.sqrt() + c;
+    // g − c = (g² − c²)/(g + c) without the cancellation of a subtraction.
+    let g_minus_c = eta2_minus_1 / g_plus_c;
+    let a = sqr(c * g_plus_c - 1.0) / sqr(c * g_minus_c + 1.0);
+    0.5 * sqr(g_minus_c / g_plus_c) * (1.0 + a)
+}
+
+/// The exact conductor Fresnel term for the complex index `ñ = η + i k`.
+///
+/// With `w = ñ cos θ_t = √(ñ² − sin²θ)`, `r_s = (c − w)/(c + w)` and
+/// `r_p = (ñ²c − w)/(ñ²c + w)`. Both numerators are rewritten free of cancellation,
+/// `c − w = (1 − ñ²)/(c + w)` and `ñ²c − w = (ñ² − 1)((ñ² + 1)c² − 1)/(ñ²c + w)`, so that
+/// `F = ½ |ñ² − 1|² (1/|c + w|⁴ + |(ñ² + 1)c² − 1|²/|ñ²c + w|⁴)`: a sum of squares, accurate
+/// even where `F` is small (`ñ` close to 1).
+#[inline]
+#[must_use]
+pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
+    // Below 1e-6, F is within ~1e-5 of its limit and |c + w|⁴ could underflow.
+    let c = c.max(1e-6);
+    let c2 = sqr(c);
+    let two_eta_k = 2.0 * eta * k;
+    // ñ² − 1 = u + 2iηk, with η² − 1 formed without cancellation.
+    let u = (eta - 1.0) * (eta + 1.0) - sqr(k);
+    // z = ñ² − sin²θ = (u + c²) + 2iηk and w = √z = a + ib, each part from the stable branch.
+    let re_z = u + c2;
+    let abs_z = re_z.hypot(two_eta_k);
+    let (a, b) = if re_z >= 0.0 {
+        let a = (0.5 * (abs_z + re_z)).sqrt();
+        (a, if a > 0.0 { 0.5 * two_eta_k / a } else { 0.0 })
+    } else {
+        let b = (0.5 * (abs_z - re_z)).sqrt();
+        (0.5 * two_eta_k / b, b)
+    };
+    let c_plus_w = sqr(c + a) + sqr(b);
+    let n2c_plus_w = sqr((u + 1.0) * c + a) + sqr(two_eta_k * c + b);
+    let brewster = sqr((u + 2.0) * c2 - 1.0) + sqr(two_eta_k * c2);
+    0.5 * (sqr(u) + sqr(two_eta_k)) * (1.0 / sqr(c_plus_w) + brewster / sqr(n2c_plus_w))
+}
+
+/// Schlick's approximation with reflectance `f0` at normal incidence.
+#[inline]
+#[must_use]
+pub fn schlick(c: f32, f0: f32) -> f32 {
+    f0 + (1.0 - f0) * pow5(1.0 - c)
+}

@@ -1,0 +1,31 @@
+//! Shadowing–masking `G`.
+//!
+//! - V-cavity: `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))` (Torrance & Sparrow 1967,
+//!   Blinn 1977, Cook & Torrance 1982).
+//! - Smith, height-correlated: `G = 1/(1 + Λ(v) + Λ(l))` (Heitz 2014, "Understanding the
+//!   Masking-Shadowing Function in Microfacet-Based BRDFs", eq. 99), with the `Λ` of the
+//!   distribution.
+
+use super::geometry::Geometry;
+use super::material::{Distribution, Masking};
+
+impl Masking {
+    /// `G` for a reflecting configuration (`geometry.is_reflection()`), distribution
+    /// `distribution` with roughness `m` (only Smith depends on them).
+    #[inline]
+    #[must_use]
+    pub fn g(self, distribution: Distribution, m: f32, geometry: &Geometry) -> f32 {
+        let g = geometry;
+        match self {
+            Masking::VCavity => {
+                let k = 2.0 * g.cos_theta_m / g.cos_theta_d;
+                (k * g.cos_theta_o).min(k * g.cos_theta_i).min(1.0)
+            }
+            Masking::Smith => {
+                let lambda_o = distribution.lambda(m, g.cos_theta_o, g.sin2_theta_o);
+                let lambda_i = distribution.lambda(m, g.cos_theta_i, g.sin2_theta_i);
+                1.0 / (1.0 + lambda_o + lambda_i)
+            }
+        }
+    }
+}

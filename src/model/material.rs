@@ -1,0 +1,297 @@
+//! The material: which form, distribution, masking and Fresnel term to evaluate, and with which
+//! parameters.
+//!
+//! [`Material`] is `#[repr(C)]` and has exactly the layout of the C struct
+//! `cook_torrance_material` (80 bytes, fields in the same order). The C side holds the
+//! enumerations as raw `uint32_t`; the FFI layer checks those integers before it lets a C
+//! material be seen as a [`Material`], so a value of this type always holds known enum values.
+
+use glam::Vec3;
+use std::fmt;
+
+/// What `eval` returns: which normalization of the specular term, and how the diffuse term is
+/// scaled. See the crate documentation for the formulas.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Form {
+    /// `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form of Walter et al. 2007.
+    Physical = 0,
+    /// `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG 1982:
+    /// four times the physical specular term.
+    Tog1982 = 1,
+    /// `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`, the lecture's `S = F·D·G/(n·v)`:
+    /// π times the physical form.
+    Lecture = 2,
+}
+
+/// The microfacet normal distribution.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Distribution {
+    /// Beckmann (1963), the distribution of Cook & Torrance; `m` is the RMS slope.
+    Beckmann = 0,
+    /// Trowbridge–Reitz (1975), called GGX by Walter et al. 2007; `m` is α.
+    Ggx = 1,
+    /// Blinn–Phong (Blinn 1977), area-normalized, with exponent `e = 2/m² − 2`.
+    BlinnPhong = 2,
+}
+
+/// The shadowing–masking term.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Masking {
+    /// The V-cavity term of Torrance–Sparrow and Blinn 1977, used by Cook & Torrance:
+    /// `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`.
+    VCavity = 0,
+    /// Height-correlated Smith (Heitz 2014): `G = 1/(1 + Λ(v) + Λ(l))`.
+    Smith = 1,
+}
+
+/// The Fresnel term, evaluated per channel at `c = v·h`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Fresnel {
+    /// Exact unpolarized Fresnel reflectance of a dielectric with real index `eta`.
+    Dielectric = 0,
+    /// Exact unpolarized Fresnel reflectance of a conductor with complex index `eta + i k`.
+    Conductor = 1,
+    /// Schlick's approximation with `F0` from `eta` and `k`.
+    Schlick = 2,
+    /// `F = 1`, for energy tests and teaching.
+    One = 3,
+}
+
+macro_rules! enum_from_u32 {
+    ($ty:ident { $($variant:ident),+ $(,)? }) => {
+        impl $ty {
+            /// The variant whose explicit discriminant is `value`, or `None` for an unknown value.
+            #[inline]
+            #[must_use]
+            pub const fn from_u32(value: u32) -> Option<Self> {
+                $(if value == Self::$variant as u32 { return Some(Self::$variant); })+
+                None
+            }
+        }
+    };
+}
+enum_from_u32!(Form {
+    Physical,
+    Tog1982,
+    Lecture
+});
+enum_from_u32!(Distribution {
+    Beckmann,
+    Ggx,
+    BlinnPhong
+});
+enum_from_u32!(Masking { VCavity, Smith });
+enum_from_u32!(Fresnel {
+    Dielectric,
+    Conductor,
+    Schlick,
+    One
+});
+
+/// Flag bits of a material.
+#[repr(transparent)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Flags(u32);
+
+impl Flags {
+    /// No flag set.
+    pub const NONE: Flags = Flags(0);
+    /// If `n·v < 0`, `n` is negated before evaluation.
+    pub const TWO_SIDED: Flags = Flags(1);
+    /// Every bit that has a meaning.
+    pub const ALL: Flags = Flags(1);
+
+    /// The flags of `bits`, or `None` when a bit outside [`Flags::ALL`] is set.
+    #[inline]
+    #[must_use]
+    pub const fn from_bits(bits: u32) -> Option<Self> {
+        if bits & !Self::ALL.0 == 0 {
+            Some(Flags(bits))
+        } else {
+            None
+        }
+    }
+
+    /// The raw bits.
+    #[inline]
+    #[must_use]
+    pub const fn bits(self) -> u32 {
+        self.0
+    }
+
+    /// Whether every bit of `other` is set in `self`.
+    #[inline]
+    #[must_use]
+    pub const fn contains(self, other: Flags) -> bool {
+        self.0 & other.0 == other.0
+    }
+}
+
+/// A Cook–Torrance material. Field order and layout are those of the C `cook_torrance_material`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// What `eval` returns. Default [`Form::Physical`].
+    pub form: Form,
+    /// Microfacet distribution. Default [`Distribution::Beckmann`].
+    pub distribution: Distribution,
+    /// Shadowing–masking. Default [`Masking::VCavity`].
+    pub masking: Masking,
+    /// Fresnel term. Default [`Fresnel::Dielectric`].
+    pub fresnel: Fresnel,
+    /// Flag bits. Default none.
+    pub flags: Flags,
+    /// `m`: the Beckmann RMS slope, α for GGX, `e = 2/m² − 2` for Blinn–Phong. Default 0.3.
+    pub roughness: f32,
+    /// `m` of the second lobe. Default 0.3.
+    pub roughness2: f32,
+    /// Weight of the second lobe in `[0, 1]`. Default 0.
+    pub weight2: f32,
+    /// Lambertian albedo `kd` per channel, `>= 0`. Default 0.5.
+    pub diffuse: Vec3,
+    /// Specular scale `ks` per channel, `>= 0`. Default 1.
+    pub specular: Vec3,
+    /// Refractive index per channel, `> 0`. Default 1.5.
+    pub eta: Vec3,
+    /// Extinction coefficient per channel (conductors), `>= 0`. Default 0.
+    pub k: Vec3,
+}
+
+impl Material {
+    /// Roughness below this is evaluated as this (the distributions blow up in `f32` towards 0).
+    pub const MIN_ROUGHNESS: f32 = 1e-4;
+    /// Roughness above this is evaluated as this: the distributions are then as wide as they
+    /// get, and `m²` stays far from overflow.
+    pub const MAX_ROUGHNESS: f32 = 1e4;
+
+    /// The default material: physical form, Beckmann, V-cavity, dielectric with `eta = 1.5`,
+    /// `m = 0.3`, diffuse 0.5 and specular 1.
+    pub const DEFAULT: Material = Material {
+        form: Form::Physical,
+        distribution: Distribution::Beckmann,
+        masking: Masking::VCavity,
+        fresnel: Fresnel::Dielectric,
+        flags: Flags::NONE,
+        roughness: 0.3,
+        roughness2: 0.3,
+        weight2: 0.0,
+        diffuse: Vec3::splat(0.5),
+        specular: Vec3::ONE,
+        eta: Vec3::splat(1.5),
+        k: Vec3::ZERO,
+    };
+
+    /// Checks every numeric field against the ranges of the contract.
+    ///
+    /// # Errors
+    /// The first field out of range, in field order.
+    pub fn validate(&self) -> Result<(), MaterialError> {
+        check_scalar("roughness", self.roughness, |x| x > 0.0, "must be > 0")?;
+        if self.weight2 > 0.0 {
+            check_scalar(
+                "roughness2",
+                self.roughness2,
+                |x| x > 0.0,
+                "must be > 0 when weight2 > 0",
+            )?;
+        } else {
+            check_scalar("roughness2", self.roughness2, |_| true, "")?;
+        }
+        check_scalar(
+            "weight2",
+            self.weight2,
+            |x| (0.0..=1.0).contains(&x),
+            "must be in [0, 1]",
+        )?;
+        check_rgb("diffuse", self.diffuse, |x| x >= 0.0, "must be >= 0")?;
+        check_rgb("specular", self.specular, |x| x >= 0.0, "must be >= 0")?;
+        check_rgb("eta", self.eta, |x| x > 0.0, "must be > 0")?;
+        check_rgb("k", self.k, |x| x >= 0.0, "must be >= 0")
+    }
+
+    /// Whether [`Flags::TWO_SIDED`] is set.
+    #[inline]
+    #[must_use]
+    pub const fn two_sided(&self) -> bool {
+        self.flags.contains(Flags::TWO_SIDED)
+    }
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// A material field out of range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaterialError {
+    /// The field's name, as in C and Rust (`"roughness"`, `"eta"`, …).
+    pub field: &'static str,
+    /// The channel (0 = r, 1 = g, 2 = b) for colour fields.
+    pub channel: Option<usize>,
+    /// The offending value.
+    pub value: f32,
+    /// What the field must be.
+    pub requirement: &'static str,
+}
+
+impl fmt::Display for MaterialError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.field)?;
+        if let Some(c) = self.channel {
+            write!(f, ".{}", ["r", "g", "b"][c])?;
+        }
+        if self.value.is_finite() {
+            write!(f, " = {} {}", self.value, self.requirement)
+        } else {
+            write!(f, " = {} must be finite", self.value)
+        }
+    }
+}
+
+impl std::error::Error for MaterialError {}
+
+fn check_scalar(
+    field: &'static str,
+    value: f32,
+    ok: impl Fn(f32) -> bool,
+    requirement: &'static str,
+) -> Result<(), MaterialError> {
+    check_channel(field, None, value, ok, requirement)
+}
+
+fn check_rgb(
+    field: &'static str,
+    value: Vec3,
+    ok: impl Fn(f32) -> bool,
+    requirement: &'static str,
+) -> Result<(), MaterialError> {
+    for (c, x) in value.to_array().into_iter().enumerate() {
+        check_channel(field, Some(c), x, &ok, requirement)?;
+    }
+    Ok(())
+}
+
+fn check_channel(
+    field: &'static str,
+    channel: Option<usize>,
+    value: f32,
+    ok: impl Fn(f32) -> bool,
+    requirement: &'static str,
+) -> Result<(), MaterialError> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        Err(MaterialError {
+            field,
+            channel,
+            value,
+            requirement,
+        })
+    }
+}

@@ -1,0 +1,19 @@
+//! The reflectance model in pure Rust: no `unsafe`, no FFI types.
+//!
+//! Conventions: `n` is the surface normal, `l` points from the surface towards the light, `v`
+//! towards the viewer. In the notation of pbrt, `θ_i` is the angle of `l` from `n`, `θ_o` that
+//! of `v` and `θ_m` that of the half vector `h = normalize(l + v)`.
+
+pub mod distribution;
+pub mod eval;
+pub mod fresnel;
+pub mod geometry;
+pub mod masking;
+pub mod material;
+pub mod math;
+pub mod presets;
+
+pub use eval::{Terms, eval, eval_geometry, eval_terms};
+pub use geometry::{Geometry, is_valid_direction};
+pub use material::{Distribution, Flags, Form, Fresnel, Masking, Material, MaterialError};
+pub use presets::{PRESETS, Preset};

@@ -1,0 +1,130 @@
+//! Compiling and running C programs against the library built by this `cargo test`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Warnings every C program of the project compiles without.
+pub const STRICT: [&str; 4] = ["-Wall", "-Wextra", "-Wpedantic", "-Werror"];
+
+/// The crate's top folder.
+pub fn manifest_dir() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `include/`.
+pub fn include_dir() -> PathBuf {
+    manifest_dir().join("include")
+}
+
+/// The folder holding `libcook_torrance.{a,so}` of this build (`target/<profile>`): the
+/// test executable lives in its `deps/`.
+pub fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>")
+        .to_path_buf();
+    assert!(
+        dir.join("libcook_torrance.a").exists() && dir.join("libcook_torrance.so").exists(),
+        "libcook_torrance.a/.so not found in {}: run `cargo build` first (make test does)",
+        dir.display()
+    );
+    dir
+}
+
+/// The static library.
+pub fn static_lib() -> PathBuf {
+    lib_dir().join("libcook_torrance.a")
+}
+
+/// The system libraries the static library needs (`rustc --print native-static-libs`).
+pub const STATIC_DEPS: [&str; 6] = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl"];
+
+/// A fresh scratch folder for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cook_torrance-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// Runs a command, returning its output.
+pub fn run(cmd: &mut Command) -> Output {
+    cmd.output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"))
+}
+
+/// Runs a command and asserts that it succeeds; returns its stdout.
+pub fn run_ok(cmd: &mut Command) -> String {
+    let out = run(cmd);
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+/// Compiles `source` (a program including the header) to an object file that is thrown away.
+pub fn try_syntax_check(compiler: &str, std: &str, source: &str) -> Output {
+    let dir = scratch(&format!("syntax-{std}"));
+    let ext = if compiler == "c++" { "cpp" } else { "c" };
+    let file = dir.join(format!("probe.{ext}"));
+    std::fs::write(&file, source).expect("write probe");
+    run(Command::new(compiler)
+        .arg(format!("-std={std}"))
+        .args(STRICT)
+        .args(["-c", "-o", "/dev/null"])
+        .arg("-I")
+        .arg(include_dir())
+        .arg(&file))
+}
+
+/// As [`try_syntax_check`], asserting success.
+pub fn syntax_check(compiler: &str, std: &str, source: &str) {
+    let out = try_syntax_check(compiler, std, source);
+    assert!(
+        out.status.success(),
+        "header does not compile as {std}:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// How a C program links the library.
+#[derive(Clone, Copy, Debug)]
+pub enum Link {
+    /// `libcook_torrance.a` and its system libraries.
+    Static,
+    /// `-lcook_torrance` with an rpath to the build folder.
+    Shared,
+}
+
+/// Compiles the C99 program `source` (a file) into `dir/name`, strict warnings, linked as `link`.
+pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) -> PathBuf {
+    let exe = dir.join(name);
+    let mut cmd = Command::new("cc");
+    cmd.arg("-std=c99")
+        .args(STRICT)
+        .arg("-O1")
+        .arg("-I")
+        .arg(include_dir())
+        .args(extra);
+    cmd.arg(source).arg("-o").arg(&exe);
+    match link {
+        Link::Static => {
+            cmd.arg(static_lib()).args(STATIC_DEPS);
+        }
+        Link::Shared => {
+            let lib = lib_dir();
+            cmd.arg("-L")
+                .arg(&lib)
+                .arg(format!("-Wl,-rpath,{}", lib.display()));
+            cmd.arg("-lcook_torrance").arg("-lm");
+        }
+    }
+    run_ok(&mut cmd);
+    exe
+}

@@ -1,0 +1,14 @@
+//! Helpers shared by the test files: an independent double-precision reference of every
+//! formula, a seeded random source, approximate comparison, and a C toolchain driver.
+//! Each test file uses part of them.
+#![allow(dead_code)]
+
+pub mod c;
+pub mod reference;
+pub mod rng;
+
+/// `|a − b| / max(|b|, floor)`: relative error of `a` against the reference `b`, with errors
+/// on values below `floor` measured against `floor`.
+pub fn relative_error(a: f64, b: f64, floor: f64) -> f64 {
+    (a - b).abs() / b.abs().max(floor)
+}

@@ -1,0 +1,276 @@
+//! An independent double-precision implementation of every formula, written from the
+//! contract's formulas and the textbooks, not from the library's code: Snell-law
+//! `r_s`/`r_p` Fresnel for dielectrics, complex arithmetic for conductors, `tan²` forms of the
+//! distributions, `erf` by its Taylor series and `erfc` by its continued fraction.
+
+use cook_torrance::model::{Distribution, Form, Fresnel, Masking, Material};
+use std::f64::consts::PI;
+
+/// A vector in f64.
+pub type V = [f64; 3];
+
+pub fn dot(a: V, b: V) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+pub fn add(a: V, b: V) -> V {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+pub fn scale(a: V, s: f64) -> V {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+pub fn normalize(a: V) -> V {
+    scale(a, 1.0 / dot(a, a).sqrt())
+}
+pub fn from_f32(v: glam::Vec3) -> V {
+    [v.x as f64, v.y as f64, v.z as f64]
+}
+pub fn to_f32(v: V) -> glam::Vec3 {
+    glam::Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
+/// `erf(x)`: Taylor series for |x| < 3, `1 − erfc` beyond.
+pub fn erf(x: f64) -> f64 {
+    if x.abs() >= 3.0 {
+        return x.signum() * (1.0 - erfc_continued_fraction(x.abs()));
+    }
+    let (mut term, mut sum, x2) = (x, x, x * x);
+    for n in 1..200 {
+        term *= -x2 / n as f64;
+        let t = term / (2 * n + 1) as f64;
+        sum += t;
+        if t.abs() < 1e-17 * sum.abs() {
+            break;
+        }
+    }
+    2.0 / PI.sqrt() * sum
+}
+
+/// `erfc(x)` for `x >= 0`.
+pub fn erfc(x: f64) -> f64 {
+    if x >= 3.0 {
+        erfc_continued_fraction(x)
+    } else {
+        1.0 - erf(x)
+    }
+}
+
+/// `erfc(x) = exp(−x²)/√π · 1/(x + (1/2)/(x + 1/(x + (3/2)/(x + …))))`, evaluated backwards.
+fn erfc_continued_fraction(x: f64) -> f64 {
+    let mut f = x;
+    for k in (1..200).rev() {
+        f = x + (k as f64 / 2.0) / f;
+    }
+    (-x * x).exp() / PI.sqrt() / f
+}
+
+/// A complex number, just enough for the conductor Fresnel term.
+#[derive(Clone, Copy, Debug)]
+struct C(f64, f64);
+impl C {
+    fn mul(self, o: C) -> C {
+        C(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+    }
+    fn div(self, o: C) -> C {
+        let d = o.0 * o.0 + o.1 * o.1;
+        C(
+            (self.0 * o.0 + self.1 * o.1) / d,
+            (self.1 * o.0 - self.0 * o.1) / d,
+        )
+    }
+    fn add(self, o: C) -> C {
+        C(self.0 + o.0, self.1 + o.1)
+    }
+    fn sub(self, o: C) -> C {
+        C(self.0 - o.0, self.1 - o.1)
+    }
+    fn norm2(self) -> f64 {
+        self.0 * self.0 + self.1 * self.1
+    }
+    fn sqrt(self) -> C {
+        let r = self.norm2().sqrt();
+        let re = ((r + self.0) / 2.0).sqrt();
+        let im = ((r - self.0) / 2.0).max(0.0).sqrt();
+        C(re, if self.1 < 0.0 { -im } else { im })
+    }
+}
+
+/// Unpolarized Fresnel reflectance of the interface to index `eta + i k` at incidence cosine
+/// `cos_i`, from `r_s` and `r_p` of the (complex) Snell law.
+pub fn fresnel_complex(cos_i: f64, eta: f64, k: f64) -> f64 {
+    let n = C(eta, k);
+    let n2 = n.mul(n);
+    let sin2 = 1.0 - cos_i * cos_i;
+    let w = n2.sub(C(sin2, 0.0)).sqrt(); // n cos θ_t
+    let ci = C(cos_i, 0.0);
+    let rs = ci.sub(w).div(ci.add(w));
+    let rp = n2.mul(ci).sub(w).div(n2.mul(ci).add(w));
+    0.5 * (rs.norm2() + rp.norm2())
+}
+
+/// Dielectric Fresnel from Snell's law, total internal reflection giving 1.
+pub fn fresnel_dielectric(cos_i: f64, eta: f64) -> f64 {
+    let sin_t2 = (1.0 - cos_i * cos_i) / (eta * eta);
+    if sin_t2 >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin_t2).sqrt();
+    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    0.5 * (rs * rs + rp * rp)
+}
+
+pub fn f0(eta: f64, k: f64) -> f64 {
+    ((eta - 1.0).powi(2) + k * k) / ((eta + 1.0).powi(2) + k * k)
+}
+
+pub fn fresnel(kind: Fresnel, c: f64, eta: f64, k: f64) -> f64 {
+    match kind {
+        Fresnel::Dielectric => fresnel_dielectric(c, eta),
+        Fresnel::Conductor => fresnel_complex(c, eta, k),
+        Fresnel::Schlick => f0(eta, k) + (1.0 - f0(eta, k)) * (1.0 - c).powi(5),
+        Fresnel::One => 1.0,
+    }
+}
+
+pub fn blinn_phong_exponent(m: f64) -> f64 {
+    (2.0 / (m * m) - 2.0).max(0.0)
+}
+
+/// Area-normalized `D_n` at `cos δ = c`, `sin δ = s`.
+pub fn d(dist: Distribution, m: f64, c: f64, s: f64) -> f64 {
+    if c <= 0.0 {
+        return 0.0;
+    }
+    let tan2 = (s / c).powi(2);
+    let m2 = m * m;
+    match dist {
+        Distribution::Beckmann => (-tan2 / m2).exp() / (PI * m2 * c.powi(4)),
+        Distribution::Ggx => m2 / (PI * c.powi(4) * (m2 + tan2).powi(2)),
+        Distribution::BlinnPhong => {
+            let e = blinn_phong_exponent(m);
+            (e + 2.0) / (2.0 * PI) * c.powf(e)
+        }
+    }
+}
+
+/// Smith `Λ` at `cos θ = c`, with `tan θ` taken from the sine `s` given separately.
+pub fn lambda(dist: Distribution, m: f64, c: f64, s: f64) -> f64 {
+    let tan = s / c;
+    if tan == 0.0 {
+        return 0.0;
+    }
+    let beckmann = |m: f64| {
+        let a = 1.0 / (m * tan);
+        (erf(a) - 1.0) / 2.0 + (-a * a).exp() / (2.0 * a * PI.sqrt())
+    };
+    match dist {
+        Distribution::Beckmann => beckmann(m),
+        Distribution::Ggx => ((1.0 + m * m * tan * tan).sqrt() - 1.0) / 2.0,
+        Distribution::BlinnPhong => beckmann((2.0 / (blinn_phong_exponent(m) + 2.0)).sqrt()),
+    }
+}
+
+/// The reference factors of one evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Terms {
+    pub n_dot_l: f64,
+    pub n_dot_v: f64,
+    pub n_dot_h: f64,
+    pub v_dot_h: f64,
+    pub d: f64,
+    pub g: f64,
+    pub f: V,
+    pub specular: V,
+    pub diffuse: V,
+}
+
+impl Terms {
+    pub fn total(&self) -> V {
+        add(self.specular, self.diffuse)
+    }
+}
+
+fn sine(c: f64, a: V, b: V) -> f64 {
+    // |a × b| for unit vectors, exact where 1 − c² would cancel.
+    let x = [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ];
+    let s = dot(x, x).sqrt();
+    if c.abs() < 0.5 {
+        (1.0 - c * c).sqrt()
+    } else {
+        s
+    }
+}
+
+/// The reference evaluation of `m` (whose roughness must lie in the unclamped range).
+pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
+    let (mut n, l, v) = (normalize(n), normalize(l), normalize(v));
+    if m.two_sided() && dot(n, v) < 0.0 {
+        n = scale(n, -1.0);
+    }
+    let h = normalize(add(l, v));
+    let (nl, nv, nh, vh) = (dot(n, l), dot(n, v), dot(n, h), dot(v, h));
+    let mut t = Terms {
+        n_dot_l: nl,
+        n_dot_v: nv,
+        n_dot_h: nh,
+        v_dot_h: vh,
+        ..Terms::default()
+    };
+    if nl <= 0.0 || nv <= 0.0 {
+        return t;
+    }
+    let (sl, sv) = (sine(nl, n, l), sine(nv, n, v));
+    let lobe = |rough: f64| -> (f64, f64) {
+        let d = d(m.distribution, rough, nh, sine(nh, n, h));
+        let g = match m.masking {
+            Masking::VCavity => (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0),
+            Masking::Smith => {
+                1.0 / (1.0
+                    + lambda(m.distribution, rough, nv, sv)
+                    + lambda(m.distribution, rough, nl, sl))
+            }
+        };
+        (d, g)
+    };
+    let w2 = m.weight2 as f64;
+    let (d1, g1) = lobe(m.roughness as f64);
+    let (d2, g2) = if w2 > 0.0 {
+        lobe(m.roughness2 as f64)
+    } else {
+        (0.0, 0.0)
+    };
+    let dsum = (1.0 - w2) * d1 + w2 * d2;
+    let dg = (1.0 - w2) * d1 * g1 + w2 * d2 * g2;
+    t.g = match m.masking {
+        Masking::VCavity => g1,
+        Masking::Smith if dsum > 0.0 => dg / dsum,
+        Masking::Smith => (1.0 - w2) * g1 + w2 * g2,
+    };
+    let ch = |x: glam::Vec3| from_f32(x);
+    let (eta, k, ks, kd) = (ch(m.eta), ch(m.k), ch(m.specular), ch(m.diffuse));
+    for c in 0..3 {
+        t.f[c] = fresnel(m.fresnel, vh, eta[c], k[c]);
+        // The three forms, written as the contract's table prints them.
+        let (spec, diff) = match m.form {
+            Form::Physical => (ks[c] * t.f[c] * dg / (4.0 * nl * nv), kd[c] / PI),
+            Form::Tog1982 => (ks[c] * (t.f[c] / PI) * (PI * dg) / (nl * nv), kd[c] / PI),
+            Form::Lecture => {
+                // kd (n·l) + ks F D G/(n·v), D = (π/4) D_n: divide by n·l to share the shape.
+                (ks[c] * t.f[c] * (PI / 4.0) * dg / (nv * nl), kd[c])
+            }
+        };
+        t.specular[c] = nl * spec;
+        t.diffuse[c] = nl * diff;
+    }
+    t.d = dsum
+        * match m.form {
+            Form::Physical => 1.0,
+            Form::Tog1982 => PI,
+            Form::Lecture => PI / 4.0,
+        };
+    t
+}

@@ -1,0 +1,355 @@
+//! Every distribution × masking × Fresnel × form, compared with the independent f64 reference
+//! at thousands of seeded random configurations, grazing ones included: through the Rust API,
+//! through `cook_torrance_eval_terms`, and through each batch entry point.
+
+mod support;
+
+use cook_torrance::ffi::*;
+use cook_torrance::model::{self, Distribution, Flags, Form, Fresnel, Masking, Material};
+use glam::Vec3;
+use support::reference::{self as r, V};
+use support::relative_error;
+use support::rng::Rng;
+
+const TOLERANCE: f64 = 1e-5;
+/// Values below this fraction of the lobe's peak are compared against it, not against
+/// themselves (they are "vanishingly small").
+const PEAK_FRACTION: f64 = 1e-6;
+
+const FORMS: [Form; 3] = [Form::Physical, Form::Tog1982, Form::Lecture];
+const DISTRIBUTIONS: [Distribution; 3] = [
+    Distribution::Beckmann,
+    Distribution::Ggx,
+    Distribution::BlinnPhong,
+];
+const MASKINGS: [Masking; 2] = [Masking::VCavity, Masking::Smith];
+const FRESNELS: [Fresnel; 4] = [
+    Fresnel::Dielectric,
+    Fresnel::Conductor,
+    Fresnel::Schlick,
+    Fresnel::One,
+];
+
+/// A random material of the given kind with parameters in the range renderers use.
+fn random_material(rng: &mut Rng, form: Form, d: Distribution, g: Masking, f: Fresnel) -> Material {
+    let rgb = |rng: &mut Rng, lo: f64, hi: f64| {
+        Vec3::new(
+            rng.range(lo, hi) as f32,
+            rng.range(lo, hi) as f32,
+            rng.range(lo, hi) as f32,
+        )
+    };
+    let conductor = matches!(f, Fresnel::Conductor);
+    let two_lobes = rng.uniform() < 0.3;
+    Material {
+        form,
+        distribution: d,
+        masking: g,
+        fresnel: f,
+        flags: if rng.uniform() < 0.2 {
+            Flags::TWO_SIDED
+        } else {
+            Flags::NONE
+        },
+        roughness: rng.log_range(0.05, 1.0) as f32,
+        roughness2: rng.log_range(0.05, 1.0) as f32,
+        weight2: if two_lobes { rng.uniform() as f32 } else { 0.0 },
+        diffuse: rgb(rng, 0.0, 1.0),
+        specular: rgb(rng, 0.0, 1.0),
+        eta: if conductor {
+            rgb(rng, 0.1, 3.0)
+        } else {
+            rgb(rng, 1.05, 3.0)
+        },
+        k: if conductor || rng.uniform() < 0.5 {
+            rgb(rng, 0.0, 8.0)
+        } else {
+            Vec3::ZERO
+        },
+    }
+}
+
+/// A direction above the plane of unit normal `n`, with `cos θ` drawn so that a quarter are
+/// grazing (down to 1e-4).
+fn direction_above(rng: &mut Rng, n: V) -> V {
+    let cos = if rng.uniform() < 0.25 {
+        rng.log_range(1e-4, 1e-1)
+    } else {
+        rng.range(0.0, 1.0)
+    };
+    let t = loop {
+        let a = rng.unit_vector();
+        let t = r::add(a, r::scale(n, -r::dot(a, n)));
+        if r::dot(t, t) > 1e-6 {
+            break r::normalize(t);
+        }
+    };
+    r::add(r::scale(n, cos), r::scale(t, (1.0 - cos * cos).sqrt()))
+}
+
+/// Rounds to f32 the way a caller's data would be, at a random scale (not unit length).
+fn as_input(rng: &mut Rng, w: V) -> Vec3 {
+    r::to_f32(r::scale(w, rng.log_range(0.1, 10.0)))
+}
+
+struct Case {
+    m: Material,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+    reference: r::Terms,
+    /// The reference value at the mirror configuration: the scale of the lobe.
+    peak: f64,
+}
+
+fn cases(seed: u64, per_combination: usize) -> Vec<Case> {
+    let mut rng = Rng::new(seed);
+    let mut out = Vec::new();
+    for form in FORMS {
+        for d in DISTRIBUTIONS {
+            for g in MASKINGS {
+                for f in FRESNELS {
+                    for _ in 0..per_combination {
+                        let m = random_material(&mut rng, form, d, g, f);
+                        out.push(case(&mut rng, m));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn case(rng: &mut Rng, m: Material) -> Case {
+    let n_unit = rng.unit_vector();
+    let (l_dir, v_dir) = (direction_above(rng, n_unit), direction_above(rng, n_unit));
+    // Two-sided materials also see the normal from below.
+    let n_dir = if m.two_sided() && rng.uniform() < 0.5 {
+        r::scale(n_unit, -1.0)
+    } else {
+        n_unit
+    };
+    let (n, l, v) = (
+        as_input(rng, n_dir),
+        as_input(rng, l_dir),
+        as_input(rng, v_dir),
+    );
+    let reference = r::eval(&m, r::from_f32(n), r::from_f32(l), r::from_f32(v));
+    let nv = r::normalize(v_dir);
+    let mirror = r::add(
+        r::scale(n_unit, 2.0 * r::dot(nv, n_unit)),
+        r::scale(nv, -1.0),
+    );
+    let at_mirror = r::eval(&m, n_unit, mirror, v_dir).total();
+    let peak = at_mirror
+        .iter()
+        .chain(reference.total().iter())
+        .fold(0.0f64, |a, &b| a.max(b));
+    Case {
+        m,
+        n,
+        l,
+        v,
+        reference,
+        peak,
+    }
+}
+
+fn check_rgb(what: &str, got: Vec3, want: V, floor: f64, worst: &mut f64) {
+    for (c, (&g, &w)) in got.to_array().iter().zip(want.iter()).enumerate() {
+        let e = relative_error(g as f64, w, floor);
+        *worst = worst.max(e);
+        assert!(
+            e <= TOLERANCE,
+            "{what}[{c}] = {g:e}, reference {w:e} (relative error {e:e})"
+        );
+    }
+}
+
+#[test]
+fn eval_matches_the_reference_for_every_combination() {
+    let mut worst = [0.0f64; 3];
+    let cases = cases(0xC00C_7022, 120);
+    for (i, c) in cases.iter().enumerate() {
+        let got = model::eval(&c.m, c.n, c.l, c.v);
+        let floor = (PEAK_FRACTION * c.peak).max(f64::MIN_POSITIVE);
+        let what = format!("case {i} {:?}", c.m);
+        check_rgb(
+            &what,
+            got,
+            c.reference.total(),
+            floor,
+            &mut worst[c.m.form as usize],
+        );
+    }
+    eprintln!(
+        "{} cases; max relative error: physical {:.2e}, tog1982 {:.2e}, lecture {:.2e}",
+        cases.len(),
+        worst[0],
+        worst[1],
+        worst[2]
+    );
+}
+
+#[test]
+fn eval_terms_through_the_c_abi_match_the_reference() {
+    for (i, c) in cases(0x7E2A5, 40).iter().enumerate() {
+        let raw: cook_torrance_material = (&c.m).into();
+        let mut t = cook_torrance_terms::default();
+        let status =
+            unsafe { cook_torrance_eval_terms(&raw, c.n.into(), c.l.into(), c.v.into(), &mut t) };
+        assert_eq!(status, cook_torrance_status::Ok);
+        let want = &c.reference;
+        let what = format!("case {i} {:?}", c.m);
+        let close = |name: &str, got: f32, want: f64, floor: f64| {
+            let e = relative_error(got as f64, want, floor);
+            assert!(
+                e <= TOLERANCE,
+                "{what}: {name} = {got:e}, reference {want:e}"
+            );
+        };
+        close("n_dot_l", t.n_dot_l, want.n_dot_l, 1e-7);
+        close("n_dot_v", t.n_dot_v, want.n_dot_v, 1e-7);
+        if want.n_dot_l <= 0.0 || want.n_dot_v <= 0.0 {
+            assert_eq!((t.d, t.g), (0.0, 0.0), "{what}: below the horizon");
+            continue;
+        }
+        close("n_dot_h", t.n_dot_h, want.n_dot_h, 1e-7);
+        close("v_dot_h", t.v_dot_h, want.v_dot_h, 1e-7);
+        let peak_d = r::d(
+            c.m.distribution,
+            c.m.roughness.min(c.m.roughness2) as f64,
+            1.0,
+            0.0,
+        );
+        let d_floor = PEAK_FRACTION * peak_d * std::f64::consts::PI;
+        close("d", t.d, want.d, d_floor);
+        if want.d >= d_floor {
+            // The D-weighted mean G of two lobes is 0/0-like where both D vanish.
+            close("g", t.g, want.g, 1e-6);
+        }
+        let mut worst = 0.0;
+        check_rgb(&format!("{what} f"), t.f.into(), want.f, 1e-6, &mut worst);
+        let floor = PEAK_FRACTION * c.peak;
+        check_rgb(
+            &format!("{what} specular"),
+            t.specular.into(),
+            want.specular,
+            floor,
+            &mut worst,
+        );
+        check_rgb(
+            &format!("{what} diffuse"),
+            t.diffuse.into(),
+            want.diffuse,
+            floor,
+            &mut worst,
+        );
+    }
+}
+
+#[test]
+fn batch_entry_points_equal_single_evaluations() {
+    let cases = cases(0xBA7C4, 12);
+    let materials: Vec<cook_torrance_material> = cases.iter().map(|c| (&c.m).into()).collect();
+    let ids: Vec<u32> = (0..cases.len() as u32).collect();
+    let n: Vec<cook_torrance_vec3> = cases.iter().map(|c| c.n.into()).collect();
+    let l: Vec<cook_torrance_vec3> = cases.iter().map(|c| c.l.into()).collect();
+    let v: Vec<cook_torrance_vec3> = cases.iter().map(|c| c.v.into()).collect();
+    let single: Vec<cook_torrance_rgb> = cases
+        .iter()
+        .zip(&materials)
+        .map(|(c, m)| {
+            let mut out = cook_torrance_rgb::default();
+            let s = unsafe { cook_torrance_eval(m, c.n.into(), c.l.into(), c.v.into(), &mut out) };
+            assert_eq!(s, cook_torrance_status::Ok);
+            out
+        })
+        .collect();
+    let count = cases.len();
+
+    let mut indexed = vec![cook_torrance_rgb::default(); count];
+    let s = unsafe {
+        cook_torrance_eval_batch_indexed(
+            materials.as_ptr(),
+            count,
+            ids.as_ptr(),
+            n.as_ptr(),
+            l.as_ptr(),
+            v.as_ptr(),
+            indexed.as_mut_ptr(),
+            count,
+        )
+    };
+    assert_eq!(s, cook_torrance_status::Ok);
+    assert_eq!(indexed, single, "indexed batch");
+
+    // One material per AoS / SoA batch: group the cases by material.
+    for (i, m) in materials.iter().enumerate() {
+        let mut aos = vec![cook_torrance_rgb::default(); count];
+        let s = unsafe {
+            cook_torrance_eval_batch(
+                m,
+                n.as_ptr(),
+                l.as_ptr(),
+                v.as_ptr(),
+                aos.as_mut_ptr(),
+                count,
+            )
+        };
+        assert_eq!(s, cook_torrance_status::Ok);
+        let mut soa_out = [
+            vec![0.0f32; count],
+            vec![0.0f32; count],
+            vec![0.0f32; count],
+        ];
+        let split = |w: &[cook_torrance_vec3]| -> [Vec<f32>; 3] {
+            [
+                w.iter().map(|p| p.x).collect(),
+                w.iter().map(|p| p.y).collect(),
+                w.iter().map(|p| p.z).collect(),
+            ]
+        };
+        let (ns, ls, vs) = (split(&n), split(&l), split(&v));
+        let soa = |a: &[Vec<f32>; 3]| cook_torrance_vec3_soa {
+            x: a[0].as_ptr(),
+            y: a[1].as_ptr(),
+            z: a[2].as_ptr(),
+        };
+        let [r_, g_, b_] = &mut soa_out;
+        let out = cook_torrance_rgb_soa {
+            r: r_.as_mut_ptr(),
+            g: g_.as_mut_ptr(),
+            b: b_.as_mut_ptr(),
+        };
+        let s =
+            unsafe { cook_torrance_eval_batch_soa(m, soa(&ns), soa(&ls), soa(&vs), out, count) };
+        assert_eq!(s, cook_torrance_status::Ok);
+        let mut one = cook_torrance_rgb::default();
+        for j in 0..count {
+            let s = unsafe { cook_torrance_eval(m, n[j], l[j], v[j], &mut one) };
+            assert_eq!(s, cook_torrance_status::Ok);
+            assert_eq!(aos[j], one, "AoS element {j}, material {i}");
+            assert_eq!(
+                [soa_out[0][j], soa_out[1][j], soa_out[2][j]],
+                [one.r, one.g, one.b],
+                "SoA element {j}"
+            );
+        }
+    }
+}
+
+#[test]
+fn rust_batches_equal_single_evaluations() {
+    use cook_torrance::batch;
+    let cases = cases(0x5EED, 4);
+    let m = cases[7].m;
+    let n: Vec<Vec3> = cases.iter().map(|c| c.n).collect();
+    let l: Vec<Vec3> = cases.iter().map(|c| c.l).collect();
+    let v: Vec<Vec3> = cases.iter().map(|c| c.v).collect();
+    let mut out = vec![Vec3::ZERO; cases.len()];
+    batch::eval_aos(&m, &n, &l, &v, &mut out).expect("valid batch");
+    for i in 0..cases.len() {
+        assert_eq!(out[i], model::eval(&m, n[i], l[i], v[i]));
+    }
+}
