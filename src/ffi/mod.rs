@@ -11,14 +11,14 @@
 
 // Declared in the order the header presents them: types, versions and errors, materials,
 // evaluation.
-pub mod boundary;
-pub(crate) mod error;
-pub mod eval;
+pub mod types;
 pub mod info;
 pub mod material;
+pub mod eval;
+pub mod boundary;
+pub(crate) mod error;
 #[cfg(feature = "test-hooks")]
 pub mod test_hooks;
-pub mod types;
 
 pub use eval::*;
 pub use info::*;

@@ -8,7 +8,6 @@ use std::os::raw::c_float;
 /// The result of every fallible function. Values are never reused or renumbered.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[must_use]
 pub enum cook_torrance_status {
     /// Success.
     Ok = 0,

@@ -39,7 +39,7 @@ impl Distribution {
                 let m2 = sqr(m);
                 let x = sin2_theta_m / (cos2_theta_m * m2);
                 // Far in the tail exp underflows and 1/cos⁴ may overflow: 0 before 0·∞.
-                if !(x < MAX_BECKMANN_EXPONENT) {
+                if x >= MAX_BECKMANN_EXPONENT {
                     return 0.0;
                 }
                 (-x).exp() / (PI * m2 * sqr(cos2_theta_m))

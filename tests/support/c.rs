@@ -93,6 +93,28 @@ pub fn syntax_check(compiler: &str, std: &str, source: &str) {
     );
 }
 
+/// The SONAME of the shared library (`libcook_torrance.so.0.<minor>` below 1.0).
+pub fn soname() -> String {
+    match env!("CARGO_PKG_VERSION_MAJOR") {
+        "0" => format!("libcook_torrance.so.0.{}", env!("CARGO_PKG_VERSION_MINOR")),
+        major => format!("libcook_torrance.so.{major}"),
+    }
+}
+
+/// A folder under `dir` where the built shared library is found both as `libcook_torrance.so`
+/// (for the linker) and under its SONAME (for the loader), as an installation lays it out.
+pub fn shared_lib_dir(dir: &Path) -> PathBuf {
+    let lib = dir.join("lib");
+    std::fs::create_dir_all(&lib).expect("lib folder");
+    let built = lib_dir().join("libcook_torrance.so");
+    for name in ["libcook_torrance.so".to_owned(), soname()] {
+        let link = lib.join(name);
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&built, &link).expect("symlink");
+    }
+    lib
+}
+
 /// How a C program links the library.
 #[derive(Clone, Copy, Debug)]
 pub enum Link {
@@ -118,7 +140,7 @@ pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) 
             cmd.arg(static_lib()).args(STATIC_DEPS);
         }
         Link::Shared => {
-            let lib = lib_dir();
+            let lib = shared_lib_dir(dir);
             cmd.arg("-L")
                 .arg(&lib)
                 .arg(format!("-Wl,-rpath,{}", lib.display()));

@@ -1,0 +1,298 @@
+//! The ABI as a C compiler and the dynamic linker see it: layouts agree with C, the shared
+//! library exports exactly the contract's functions and has a SONAME, and it can be loaded
+//! with dlopen and called through function pointers.
+
+mod support;
+
+use cook_torrance::ffi::*;
+use std::collections::{BTreeSet, HashMap};
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::mem::{align_of, offset_of, size_of};
+use std::process::Command;
+use support::c::{self, Link};
+
+/// Every function of `shared/API.md` this library provides.
+const CONTRACT_FUNCTIONS: [&str; 12] = [
+    "cook_torrance_abi_version",
+    "cook_torrance_version_string",
+    "cook_torrance_status_str",
+    "cook_torrance_last_error",
+    "cook_torrance_material_default",
+    "cook_torrance_material_preset",
+    "cook_torrance_material_validate",
+    "cook_torrance_eval",
+    "cook_torrance_eval_terms",
+    "cook_torrance_eval_batch",
+    "cook_torrance_eval_batch_soa",
+    "cook_torrance_eval_batch_indexed",
+];
+
+fn c_layout() -> HashMap<String, usize> {
+    let dir = c::scratch("layout");
+    let src = c::manifest_dir().join("tests/c/layout.c");
+    let exe = c::build(&src, &dir, "layout", Link::Static, &["-std=c11"]);
+    c::run_ok(&mut Command::new(exe))
+        .lines()
+        .map(|line| {
+            let mut parts = line.split_whitespace();
+            let (kind, name, value) = (
+                parts.next().unwrap(),
+                parts.next().unwrap(),
+                parts.next().unwrap(),
+            );
+            (format!("{kind} {name}"), value.parse().unwrap())
+        })
+        .collect()
+}
+
+macro_rules! rust_layout {
+    ($map:ident, $t:ident, [$($f:ident),*]) => {
+        $map.insert(format!("sizeof {}", stringify!($t)), size_of::<$t>());
+        $map.insert(format!("alignof {}", stringify!($t)), align_of::<$t>());
+        $(
+            $map.insert(format!("offsetof {}.{}", stringify!($t), stringify!($f)), offset_of!($t, $f));
+        )*
+    };
+}
+
+#[test]
+fn layouts_agree_with_the_c_compiler_and_the_contract() {
+    let mut rust = HashMap::new();
+    rust_layout!(rust, cook_torrance_status, []);
+    rust_layout!(rust, cook_torrance_vec3, [x, y, z]);
+    rust_layout!(rust, cook_torrance_rgb, [r, g, b]);
+    rust_layout!(
+        rust,
+        cook_torrance_material,
+        [
+            form,
+            distribution,
+            masking,
+            fresnel,
+            flags,
+            roughness,
+            roughness2,
+            weight2,
+            diffuse,
+            specular,
+            eta,
+            k
+        ]
+    );
+    rust_layout!(
+        rust,
+        cook_torrance_terms,
+        [
+            n_dot_l, n_dot_v, n_dot_h, v_dot_h, d, g, f, specular, diffuse
+        ]
+    );
+    rust_layout!(rust, cook_torrance_vec3_soa, [x, y, z]);
+    rust_layout!(rust, cook_torrance_rgb_soa, [r, g, b]);
+    let c = c_layout();
+    assert_eq!(c.len(), rust.len(), "the C program reports every item");
+    for (key, value) in &rust {
+        assert_eq!(
+            c.get(key),
+            Some(value),
+            "{key}: C {:?}, Rust {value}",
+            c.get(key)
+        );
+    }
+    // The sizes the contract states.
+    let sizes = [
+        ("cook_torrance_status", 4),
+        ("cook_torrance_vec3", 12),
+        ("cook_torrance_rgb", 12),
+        ("cook_torrance_material", 80),
+        ("cook_torrance_terms", 60),
+    ];
+    for (name, size) in sizes {
+        assert_eq!(c[&format!("sizeof {name}")], size, "{name}");
+    }
+    assert_eq!(c["alignof cook_torrance_material"], 4);
+    let ptr = size_of::<*const f32>();
+    assert_eq!(c["sizeof cook_torrance_vec3_soa"], 3 * ptr);
+    assert_eq!(c["sizeof cook_torrance_rgb_soa"], 3 * ptr);
+}
+
+fn dynamic_symbols() -> BTreeSet<String> {
+    let so = c::lib_dir().join("libcook_torrance.so");
+    c::run_ok(
+        Command::new("nm")
+            .args(["-D", "--defined-only", "--format=posix"])
+            .arg(&so),
+    )
+    .lines()
+    .filter(|l| l.split_whitespace().nth(1).is_some_and(|kind| kind != "U"))
+    .map(|l| l.split_whitespace().next().unwrap().to_owned())
+    .collect()
+}
+
+#[test]
+fn the_shared_library_exports_the_contract_and_nothing_else() {
+    let exported = dynamic_symbols();
+    let contract: BTreeSet<String> = CONTRACT_FUNCTIONS.iter().map(|s| s.to_string()).collect();
+    let missing: Vec<_> = contract.difference(&exported).collect();
+    assert!(missing.is_empty(), "not exported: {missing:?}");
+    let foreign: Vec<_> = exported
+        .iter()
+        .filter(|s| !s.starts_with("cook_torrance_"))
+        .collect();
+    assert!(
+        foreign.is_empty(),
+        "symbols outside the namespace leak: {foreign:?}"
+    );
+    // Every exported function is declared in the header.
+    let header = std::fs::read_to_string(c::include_dir().join("cook_torrance.h")).unwrap();
+    for s in &exported {
+        assert!(
+            header.contains(&format!(" {s}(")) || header.contains(&format!("*{s}(")),
+            "{s} is not in the header"
+        );
+    }
+}
+
+#[test]
+fn the_shared_library_has_a_soname() {
+    let so = c::lib_dir().join("libcook_torrance.so");
+    let dump = c::run_ok(Command::new("objdump").arg("-p").arg(&so));
+    let want = c::soname();
+    assert!(
+        dump.lines()
+            .any(|l| l.contains("SONAME") && l.trim_end().ends_with(&want)),
+        "no SONAME {want}:\n{dump}"
+    );
+}
+
+/// The shared library opened with dlopen.
+struct Library(*mut c_void);
+
+impl Library {
+    fn open() -> Self {
+        let path =
+            CString::new(c::lib_dir().join("libcook_torrance.so").to_str().unwrap()).unwrap();
+        let handle = unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+        assert!(!handle.is_null(), "dlopen: {:?}", unsafe {
+            CStr::from_ptr(libc::dlerror())
+        });
+        Library(handle)
+    }
+
+    /// The address of `name`, as a function pointer of type `F`.
+    unsafe fn get<F: Copy>(&self, name: &str) -> F {
+        let symbol = CString::new(name).unwrap();
+        let p = unsafe { libc::dlsym(self.0, symbol.as_ptr()) };
+        assert!(!p.is_null(), "dlsym {name}");
+        assert_eq!(size_of::<F>(), size_of::<*mut c_void>());
+        unsafe { std::mem::transmute_copy(&p) }
+    }
+}
+
+impl Drop for Library {
+    fn drop(&mut self) {
+        unsafe { libc::dlclose(self.0) };
+    }
+}
+
+#[test]
+fn calls_through_dlopen_and_function_pointers() {
+    type Version = unsafe extern "C" fn() -> u32;
+    type VersionString = unsafe extern "C" fn() -> *const c_char;
+    type Preset = unsafe extern "C" fn(*const c_char, *mut cook_torrance_material) -> u32;
+    type Eval = unsafe extern "C" fn(
+        *const cook_torrance_material,
+        cook_torrance_vec3,
+        cook_torrance_vec3,
+        cook_torrance_vec3,
+        *mut cook_torrance_rgb,
+    ) -> u32;
+    type Batch = unsafe extern "C" fn(
+        *const cook_torrance_material,
+        *const cook_torrance_vec3,
+        *const cook_torrance_vec3,
+        *const cook_torrance_vec3,
+        *mut cook_torrance_rgb,
+        usize,
+    ) -> u32;
+    type LastError = unsafe extern "C" fn(*mut c_char, usize) -> usize;
+
+    let lib = Library::open();
+    unsafe {
+        assert_eq!(
+            lib.get::<Version>("cook_torrance_abi_version")(),
+            COOK_TORRANCE_ABI_VERSION
+        );
+        let v = CStr::from_ptr(lib.get::<VersionString>("cook_torrance_version_string")());
+        assert_eq!(v.to_str().unwrap(), env!("CARGO_PKG_VERSION"));
+
+        let mut gold = std::mem::zeroed::<cook_torrance_material>();
+        assert_eq!(
+            lib.get::<Preset>("cook_torrance_material_preset")(c"gold".as_ptr(), &mut gold),
+            0
+        );
+        let n = cook_torrance_vec3 {
+            x: 0.0,
+            y: 0.0,
+            z: 1.0,
+        };
+        let l = cook_torrance_vec3 {
+            x: 0.4,
+            y: 0.0,
+            z: 1.0,
+        };
+        let v = cook_torrance_vec3 {
+            x: -0.3,
+            y: 0.1,
+            z: 1.0,
+        };
+        let mut through_dlopen = cook_torrance_rgb::default();
+        assert_eq!(
+            lib.get::<Eval>("cook_torrance_eval")(&gold, n, l, v, &mut through_dlopen),
+            0
+        );
+        let mut linked = cook_torrance_rgb::default();
+        assert_eq!(
+            cook_torrance_eval(&gold, n, l, v, &mut linked),
+            cook_torrance_status::Ok
+        );
+        assert_eq!(through_dlopen, linked);
+        assert!(
+            through_dlopen.r > through_dlopen.b,
+            "gold is red: {through_dlopen:?}"
+        );
+
+        let mut out = [cook_torrance_rgb::default(); 3];
+        let batch = lib.get::<Batch>("cook_torrance_eval_batch");
+        assert_eq!(
+            batch(
+                &gold,
+                [n; 3].as_ptr(),
+                [l; 3].as_ptr(),
+                [v; 3].as_ptr(),
+                out.as_mut_ptr(),
+                3
+            ),
+            0
+        );
+        assert_eq!(out, [linked; 3]);
+        // The library's own thread-local error, reached through its own function.
+        assert_eq!(
+            batch(
+                std::ptr::null(),
+                [n; 1].as_ptr(),
+                [l; 1].as_ptr(),
+                [v; 1].as_ptr(),
+                out.as_mut_ptr(),
+                1
+            ),
+            1
+        );
+        let mut buf = [0 as c_char; 128];
+        let len = lib.get::<LastError>("cook_torrance_last_error")(buf.as_mut_ptr(), buf.len());
+        assert_eq!(CStr::from_ptr(buf.as_ptr()).to_bytes().len(), len);
+        assert_eq!(
+            CStr::from_ptr(buf.as_ptr()).to_str().unwrap(),
+            "cook_torrance_eval_batch: m is NULL"
+        );
+    }
+}

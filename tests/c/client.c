@@ -1,0 +1,94 @@
+/* A C caller of every function of cook_torrance.h. It prints one "key value..." line per
+ * result; tests/c_client.rs links it against the static and the shared library, runs it, and
+ * checks every line against the Rust side. Exits non-zero on the first unexpected status. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cook_torrance.h"
+
+#define CHECK(call, want)                                                                   \
+    do {                                                                                    \
+        cook_torrance_status s_ = (call);                                                   \
+        if (s_ != (want)) {                                                                 \
+            char msg_[256];                                                                 \
+            cook_torrance_last_error(msg_, sizeof msg_);                                    \
+            fprintf(stderr, "%s:%d: %s gave %u (%s), want %u\n", __FILE__, __LINE__, #call, \
+                    (unsigned)s_, msg_, (unsigned)(want));                                  \
+            return 1;                                                                       \
+        }                                                                                   \
+    } while (0)
+
+static void print_rgb(const char *key, cook_torrance_rgb c) {
+    printf("%s %.9g %.9g %.9g\n", key, c.r, c.g, c.b);
+}
+
+int main(void) {
+    enum { COUNT = 4 };
+    cook_torrance_material gold, plastic, mats[2];
+    cook_torrance_vec3 n = {0.0f, 0.0f, 1.0f}, l = {0.4f, 0.1f, 1.0f}, v = {-0.3f, 0.0f, 1.0f};
+    cook_torrance_vec3 ns[COUNT], ls[COUNT], vs[COUNT];
+    float nx[COUNT], ny[COUNT], nz[COUNT], lx[COUNT], ly[COUNT], lz[COUNT], vx[COUNT], vy[COUNT],
+        vz[COUNT], r[COUNT], g[COUNT], b[COUNT];
+    uint32_t ids[COUNT] = {1, 0, 1, 0};
+    cook_torrance_rgb one, out[COUNT];
+    cook_torrance_terms terms;
+    char message[256];
+    size_t len;
+    int i;
+
+    printf("abi %u %u\n", cook_torrance_abi_version(), (unsigned)COOK_TORRANCE_ABI_VERSION);
+    printf("version %s %s\n", cook_torrance_version_string(), COOK_TORRANCE_VERSION_STRING);
+    printf("status_str %s|%s\n", cook_torrance_status_str(COOK_TORRANCE_STATUS_INVALID_MATERIAL),
+           cook_torrance_status_str(99));
+
+    CHECK(cook_torrance_material_default(&plastic), COOK_TORRANCE_STATUS_OK);
+    CHECK(cook_torrance_material_preset("Gold", &gold), COOK_TORRANCE_STATUS_OK);
+    CHECK(cook_torrance_material_validate(&gold), COOK_TORRANCE_STATUS_OK);
+    printf("gold_eta %.9g %.9g %.9g\n", gold.eta.r, gold.eta.g, gold.eta.b);
+
+    CHECK(cook_torrance_eval(&gold, n, l, v, &one), COOK_TORRANCE_STATUS_OK);
+    print_rgb("eval_gold", one);
+    CHECK(cook_torrance_eval_terms(&plastic, n, l, v, &terms), COOK_TORRANCE_STATUS_OK);
+    printf("terms %.9g %.9g %.9g %.9g %.9g %.9g\n", terms.n_dot_l, terms.n_dot_v, terms.n_dot_h,
+           terms.v_dot_h, terms.d, terms.g);
+    print_rgb("terms_f", terms.f);
+    print_rgb("terms_specular", terms.specular);
+    print_rgb("terms_diffuse", terms.diffuse);
+
+    for (i = 0; i < COUNT; ++i) {
+        cook_torrance_vec3 li = {0.1f * (float)i, 0.2f, 1.0f};
+        ns[i] = n;
+        ls[i] = li;
+        vs[i] = v;
+        nx[i] = n.x; ny[i] = n.y; nz[i] = n.z;
+        lx[i] = li.x; ly[i] = li.y; lz[i] = li.z;
+        vx[i] = v.x; vy[i] = v.y; vz[i] = v.z;
+    }
+    CHECK(cook_torrance_eval_batch(&gold, ns, ls, vs, out, COUNT), COOK_TORRANCE_STATUS_OK);
+    for (i = 0; i < COUNT; ++i) print_rgb("batch", out[i]);
+    {
+        cook_torrance_vec3_soa sn = {nx, ny, nz}, sl = {lx, ly, lz}, sv = {vx, vy, vz};
+        cook_torrance_rgb_soa so = {r, g, b};
+        CHECK(cook_torrance_eval_batch_soa(&gold, sn, sl, sv, so, COUNT), COOK_TORRANCE_STATUS_OK);
+        for (i = 0; i < COUNT; ++i) printf("soa %.9g %.9g %.9g\n", r[i], g[i], b[i]);
+    }
+    mats[0] = plastic;
+    mats[1] = gold;
+    CHECK(cook_torrance_eval_batch_indexed(mats, 2, ids, ns, ls, vs, out, COUNT),
+          COOK_TORRANCE_STATUS_OK);
+    for (i = 0; i < COUNT; ++i) print_rgb("indexed", out[i]);
+
+    /* Deliberately bad calls. */
+    gold.roughness = -1.0f;
+    CHECK(cook_torrance_eval(&gold, n, l, v, &one), COOK_TORRANCE_STATUS_INVALID_MATERIAL);
+    len = cook_torrance_last_error(message, sizeof message);
+    printf("error %u %s\n", (unsigned)len, message);
+    CHECK(cook_torrance_eval(NULL, n, l, v, &one), COOK_TORRANCE_STATUS_NULL_POINTER);
+    cook_torrance_last_error(message, sizeof message);
+    printf("error_null %s\n", message);
+    CHECK(cook_torrance_material_preset("unobtainium", &gold), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
+    CHECK(cook_torrance_eval_batch(NULL, NULL, NULL, NULL, NULL, 0), COOK_TORRANCE_STATUS_OK);
+    printf("done\n");
+    return EXIT_SUCCESS;
+}

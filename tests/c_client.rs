@@ -1,0 +1,122 @@
+//! A C program that calls every function of the header, linked once against the static and
+//! once against the shared library; every line it prints is checked against the Rust side.
+
+mod support;
+
+use cook_torrance::model::{self, Material};
+use glam::Vec3;
+use std::process::Command;
+use support::c::{self, Link};
+
+fn numbers(line: &str) -> Vec<f32> {
+    line.split_whitespace()
+        .skip(1)
+        .map(|x| x.parse().expect("number"))
+        .collect()
+}
+
+fn rgb(v: Vec3) -> Vec<f32> {
+    v.to_array().to_vec()
+}
+
+fn check_output(stdout: &str) {
+    let lines: Vec<&str> = stdout.lines().collect();
+    let key = |k: &str| -> Vec<&str> {
+        lines
+            .iter()
+            .filter(|l| l.split_whitespace().next() == Some(k))
+            .copied()
+            .collect()
+    };
+    let first = |k: &str| {
+        *key(k)
+            .first()
+            .unwrap_or_else(|| panic!("no {k} line in:\n{stdout}"))
+    };
+
+    assert_eq!(first("abi"), "abi 1 1");
+    let version = env!("CARGO_PKG_VERSION");
+    assert_eq!(first("version"), format!("version {version} {version}"));
+    assert_eq!(
+        first("status_str"),
+        "status_str invalid material|unknown status"
+    );
+
+    let gold = Material::preset("gold").unwrap();
+    let plastic = Material::DEFAULT;
+    assert_eq!(numbers(first("gold_eta")), rgb(gold.eta));
+    let (n, l, v) = (Vec3::Z, Vec3::new(0.4, 0.1, 1.0), Vec3::new(-0.3, 0.0, 1.0));
+    assert_eq!(
+        numbers(first("eval_gold")),
+        rgb(model::eval(&gold, n, l, v))
+    );
+
+    let t = model::eval_terms(&plastic, n, l, v);
+    assert_eq!(
+        numbers(first("terms")),
+        vec![t.n_dot_l, t.n_dot_v, t.n_dot_h, t.v_dot_h, t.d, t.g]
+    );
+    assert_eq!(numbers(first("terms_f")), rgb(t.f));
+    assert_eq!(numbers(first("terms_specular")), rgb(t.specular));
+    assert_eq!(numbers(first("terms_diffuse")), rgb(t.diffuse));
+
+    let li = |i: usize| Vec3::new(0.1 * i as f32, 0.2, 1.0);
+    let batch: Vec<_> = key("batch").into_iter().map(numbers).collect();
+    let soa: Vec<_> = key("soa").into_iter().map(numbers).collect();
+    let indexed: Vec<_> = key("indexed").into_iter().map(numbers).collect();
+    assert_eq!((batch.len(), soa.len(), indexed.len()), (4, 4, 4));
+    for i in 0..4 {
+        let want = rgb(model::eval(&gold, n, li(i), v));
+        assert_eq!(batch[i], want, "batch {i}");
+        assert_eq!(soa[i], want, "soa {i}");
+        let m = if i % 2 == 0 { &gold } else { &plastic };
+        assert_eq!(indexed[i], rgb(model::eval(m, n, li(i), v)), "indexed {i}");
+    }
+
+    let message = "cook_torrance_eval: m->roughness = -1 must be > 0";
+    assert_eq!(first("error"), format!("error {} {message}", message.len()));
+    assert_eq!(
+        first("error_null"),
+        "error_null cook_torrance_eval: m is NULL"
+    );
+    assert_eq!(*lines.last().unwrap(), "done");
+}
+
+fn build_and_check(link: Link) {
+    let dir = c::scratch(&format!("client-{link:?}"));
+    let src = c::manifest_dir().join("tests/c/client.c");
+    let exe = c::build(&src, &dir, "client", link, &[]);
+    check_output(&c::run_ok(&mut Command::new(exe)));
+}
+
+#[test]
+fn c_client_linked_statically() {
+    build_and_check(Link::Static);
+}
+
+#[test]
+fn c_client_linked_dynamically() {
+    build_and_check(Link::Shared);
+}
+
+#[test]
+fn c_client_compiles_as_cxx() {
+    let dir = c::scratch("client-cxx");
+    let src = c::manifest_dir().join("tests/c/client.c");
+    let exe = dir.join("client");
+    c::run_ok(
+        Command::new("c++")
+            .args(["-x", "c++", "-std=c++11"])
+            .args(c::STRICT)
+            .arg("-I")
+            .arg(c::include_dir())
+            .arg(&src)
+            .arg("-x")
+            .arg("none")
+            .arg(c::static_lib())
+            .args(c::STATIC_DEPS)
+            .arg("-o")
+            .arg(&exe),
+    );
+    check_output(&c::run_ok(&mut Command::new(exe)));
+}

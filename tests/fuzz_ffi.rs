@@ -1,0 +1,157 @@
+//! Arbitrary bit patterns for every float of the vectors and the material, through the C entry
+//! points: never a panic or undefined behaviour; either a status code or finite, non-negative
+//! results.
+
+use cook_torrance::ffi::*;
+use proptest::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How many single evaluations reached the formulas (reported by the last test).
+static EVALUATED: AtomicUsize = AtomicUsize::new(0);
+
+/// Any float: arbitrary bits (NaN, infinities, subnormals, negatives), non-negative bits, and
+/// the edges a renderer produces.
+fn float() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        any::<u32>().prop_map(f32::from_bits),
+        any::<u32>().prop_map(|b| f32::from_bits(b & 0x7fff_ffff)),
+        0.0f32..4.0,
+        prop::sample::select(vec![
+            0.0,
+            -0.0,
+            1.0,
+            f32::MIN_POSITIVE,
+            1e-30,
+            1e-7,
+            1e30,
+            f32::MAX
+        ]),
+    ]
+}
+
+/// A material float: usually non-negative (so that many materials pass validation and reach
+/// the formulas), sometimes anything.
+fn field() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        1 => float(),
+        3 => any::<u32>().prop_map(|b| f32::from_bits(b & 0x7f7f_ffff)),
+        3 => 0.0f32..4.0,
+    ]
+}
+
+fn rgb() -> impl Strategy<Value = cook_torrance_rgb> {
+    (field(), field(), field()).prop_map(|(r, g, b)| cook_torrance_rgb { r, g, b })
+}
+
+fn vec3() -> impl Strategy<Value = cook_torrance_vec3> {
+    (float(), float(), float()).prop_map(|(x, y, z)| cook_torrance_vec3 { x, y, z })
+}
+
+/// Mostly known enumerations, sometimes any integer.
+fn enumeration() -> impl Strategy<Value = u32> {
+    prop_oneof![12 => 0u32..3, 1 => any::<u32>()]
+}
+
+fn material() -> impl Strategy<Value = cook_torrance_material> {
+    (
+        (
+            enumeration(),
+            enumeration(),
+            enumeration(),
+            enumeration(),
+            prop_oneof![12 => 0u32..2, 1 => any::<u32>()],
+        ),
+        (field(), field(), 0.0f32..1.0),
+        (rgb(), rgb(), rgb(), rgb()),
+    )
+        .prop_map(
+            |(
+                (form, distribution, masking, fresnel, flags),
+                (roughness, roughness2, weight2),
+                (diffuse, specular, eta, k),
+            )| {
+                cook_torrance_material {
+                    form,
+                    distribution,
+                    masking,
+                    fresnel,
+                    flags,
+                    roughness,
+                    roughness2,
+                    weight2,
+                    diffuse,
+                    specular,
+                    eta,
+                    k,
+                }
+            },
+        )
+}
+
+fn sane(c: cook_torrance_rgb) -> bool {
+    [c.r, c.g, c.b].iter().all(|x| x.is_finite() && *x >= 0.0)
+}
+
+const KNOWN: [cook_torrance_status; 4] = [
+    cook_torrance_status::Ok,
+    cook_torrance_status::InvalidArgument,
+    cook_torrance_status::InvalidMaterial,
+    cook_torrance_status::NullPointer,
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn single_evaluation_never_misbehaves(m in material(), n in vec3(), l in vec3(), v in vec3()) {
+        let mut out = cook_torrance_rgb { r: -1.0, g: -1.0, b: -1.0 };
+        let status = unsafe { cook_torrance_eval(&m, n, l, v, &mut out) };
+        if status == cook_torrance_status::Ok {
+            EVALUATED.fetch_add(1, Ordering::Relaxed);
+        }
+        prop_assert!(KNOWN.contains(&status));
+        if status == cook_torrance_status::Ok {
+            prop_assert!(sane(out), "{out:?}");
+        } else {
+            prop_assert_eq!(out.r, -1.0);
+        }
+        let mut t = cook_torrance_terms::default();
+        let status_terms = unsafe { cook_torrance_eval_terms(&m, n, l, v, &mut t) };
+        prop_assert_eq!(status_terms, status);
+        if status == cook_torrance_status::Ok {
+            let all = [t.n_dot_l, t.n_dot_v, t.n_dot_h, t.v_dot_h, t.d, t.g];
+            prop_assert!(all.iter().all(|x| x.is_finite()), "{t:?}");
+            prop_assert!(t.d >= 0.0 && (0.0..=1.0).contains(&t.g), "{t:?}");
+            prop_assert!(sane(t.f) && sane(t.specular) && sane(t.diffuse), "{t:?}");
+        }
+    }
+
+    #[test]
+    fn batches_never_misbehave(m in material(), dirs in prop::collection::vec((vec3(), vec3(), vec3()), 1..12)) {
+        let n: Vec<_> = dirs.iter().map(|d| d.0).collect();
+        let l: Vec<_> = dirs.iter().map(|d| d.1).collect();
+        let v: Vec<_> = dirs.iter().map(|d| d.2).collect();
+        let mut out = vec![cook_torrance_rgb::default(); dirs.len()];
+        let status = unsafe { cook_torrance_eval_batch(&m, n.as_ptr(), l.as_ptr(), v.as_ptr(), out.as_mut_ptr(), dirs.len()) };
+        prop_assert!(KNOWN.contains(&status));
+        prop_assert!(out.iter().all(|o| sane(*o)));
+        let ids = vec![0u32; dirs.len()];
+        let mut indexed = vec![cook_torrance_rgb::default(); dirs.len()];
+        let status_indexed = unsafe {
+            cook_torrance_eval_batch_indexed(&m, 1, ids.as_ptr(), n.as_ptr(), l.as_ptr(), v.as_ptr(), indexed.as_mut_ptr(), dirs.len())
+        };
+        prop_assert_eq!(status_indexed, status);
+        prop_assert_eq!(indexed, out);
+    }
+}
+
+#[test]
+fn many_fuzzed_calls_reach_the_formulas() {
+    // Run the property here too, so that the count does not depend on test order.
+    single_evaluation_never_misbehaves();
+    let evaluated = EVALUATED.load(Ordering::Relaxed);
+    assert!(
+        evaluated >= 1000,
+        "only {evaluated} of 6000 fuzzed materials and vectors were valid"
+    );
+}
