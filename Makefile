@@ -1,12 +1,31 @@
 # cook_torrance — the two commands of the README are `make demo` and `make test`.
 #
-#   make test     every test: Rust value/ABI/bad-input tests, C programs, header drift, lint
-#   make header   regenerate include/cook_torrance.h from src/ffi (cbindgen)
-#   make build    release build of the shared and static libraries
+#   make demo      install Embree if missing, build the library and the Embree demo, render
+#                  out/demo.png (1280x720)
+#   make test      every test: Rust value/ABI/bad-input tests, C programs, header drift, lint
+#   make install   PREFIX=/usr/local: shared and static library, header, pkg-config, CMake
+#   make header    regenerate include/cook_torrance.h from src/ffi (cbindgen)
+#   make build     release build of the shared and static libraries
 
 CARGO ?= cargo
+PREFIX ?= /usr/local
+LIBDIR ?= $(PREFIX)/lib
+INCLUDEDIR ?= $(PREFIX)/include
+DESTDIR ?=
+# Where install-files takes the built libraries from.
+LIB_DIR ?= target/release
 
-.PHONY: all build test lint header clean
+VERSION := $(shell sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -n 1)
+MAJOR := $(word 1,$(subst ., ,$(VERSION)))
+MINOR := $(word 2,$(subst ., ,$(VERSION)))
+SOVER := $(if $(filter 0,$(MAJOR)),0.$(MINOR),$(MAJOR))
+SONAME := libcook_torrance.so.$(SOVER)
+# What the static library needs after it (rustc --print native-static-libs).
+STATIC_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl
+
+DEMO_ARGS ?= --width 1280 --height 720 --spp 16 --out out/demo.png
+
+.PHONY: all build test lint header install install-files embree demo clean
 
 all: build
 
@@ -25,6 +44,51 @@ lint:
 
 header:
 	BLESS=1 $(CARGO) test --test header committed_header_is_current
+
+install: build install-files
+
+# Installs what $(LIB_DIR) holds, without building.
+install-files:
+	install -d $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(LIBDIR)/cmake/cook_torrance $(DESTDIR)$(INCLUDEDIR)
+	install -m 755 $(LIB_DIR)/libcook_torrance.so $(DESTDIR)$(LIBDIR)/libcook_torrance.so.$(VERSION)
+	ln -sf libcook_torrance.so.$(VERSION) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libcook_torrance.so
+	install -m 644 $(LIB_DIR)/libcook_torrance.a $(DESTDIR)$(LIBDIR)/libcook_torrance.a
+	install -m 644 include/cook_torrance.h $(DESTDIR)$(INCLUDEDIR)/cook_torrance.h
+	for f in cook_torrance.pc:pkgconfig cook_torrance-config.cmake:cmake/cook_torrance \
+	         cook_torrance-config-version.cmake:cmake/cook_torrance; do \
+	    sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
+	        -e 's|@VERSION@|$(VERSION)|g' -e 's|@MAJOR@|$(MAJOR)|g' -e 's|@MINOR@|$(MINOR)|g' \
+	        -e 's|@SONAME@|$(SONAME)|g' -e 's|@STATIC_LIBS@|$(STATIC_LIBS)|g' \
+	        -e 's|@STATIC_LIBS_CMAKE@|$(subst $() ,;,$(STATIC_LIBS))|g' \
+	        packaging/$${f%%:*}.in > $(DESTDIR)$(LIBDIR)/$${f##*:}/$${f%%:*}; \
+	done
+
+# Embree 3 or 4 from Debian's packages, unless EMBREE_CFLAGS/EMBREE_LIBS point elsewhere.
+embree:
+	@if [ -z "$(EMBREE_LIBS)" ] && [ ! -e /usr/include/embree3/rtcore.h ] && [ ! -e /usr/include/embree4/rtcore.h ]; then \
+	    if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	        echo "make demo: Embree is missing; installing libembree-dev with apt-get"; \
+	        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libembree-dev; \
+	    elif command -v sudo >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then \
+	        echo "make demo: Embree is missing; installing libembree-dev with sudo apt-get"; \
+	        sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libembree-dev; \
+	    else \
+	        echo "make demo: Embree 3 or 4 is needed and cannot be installed here." >&2; \
+	        echo "  On Debian or Ubuntu: apt-get install libembree-dev" >&2; \
+	        echo "  Elsewhere: make demo EMBREE_CFLAGS=-I/path/include EMBREE_LIBS='-L/path/lib -lembree4'" >&2; \
+	        exit 1; \
+	    fi; \
+	fi
+
+demo: build embree
+	$(MAKE) -C c_examples O=$(CURDIR)/target/c_examples \
+	    CT_CFLAGS=-I$(CURDIR)/include \
+	    CT_LIBS="$(CURDIR)/target/release/libcook_torrance.a $(STATIC_LIBS)" \
+	    $(CURDIR)/target/c_examples/embree_demo
+	mkdir -p out
+	target/c_examples/embree_demo $(DEMO_ARGS)
+	@echo "make demo: the picture is out/demo.png"
 
 clean:
 	$(CARGO) clean

@@ -458,6 +458,21 @@ cook_torrance_status cook_torrance_eval_terms(const struct cook_torrance_materia
                                               struct cook_torrance_terms *out);
 
 /**
+ * Writes the Fresnel reflectance `F` of material `*m` (its `fresnel`, `eta` and `k`) at
+ * `cos_theta`, the cosine between the direction and the micro-normal, to `*out`. It is the
+ * weight of a mirror reflection (times `m->specular`): a renderer tracing reflection rays
+ * uses it where `cook_torrance_eval` shades lights. `cos_theta` must be in [0, 1].
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+ * `cook_torrance_rgb`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_fresnel(const struct cook_torrance_material *m,
+                                           float cos_theta,
+                                           struct cook_torrance_rgb *out);
+
+/**
  * Evaluates `count` elements with one material: `out[i]` is the result for `n[i]`, `l[i]`,
  * `v[i]` (arrays of structures). `count == 0` succeeds at once, whatever the pointers.
  *
@@ -516,6 +531,29 @@ cook_torrance_status cook_torrance_eval_batch_indexed(const struct cook_torrance
                                                       const struct cook_torrance_vec3 *v,
                                                       struct cook_torrance_rgb *out,
                                                       size_t count);
+
+/**
+ * Writes a `width × height` picture of linear RGB triples `rgb` (row-major, top row first,
+ * `width * height * 3` floats), scaled by `2^exposure`, to the file `path`. The format comes
+ * from the extension, in any case: `.png` is sRGB-encoded (the IEC 61966-2-1 curve) 8-bit,
+ * clamped to [0, 1] after exposure; `.exr` (OpenEXR) and `.hdr` (Radiance) are linear float.
+ *
+ * Errors: NULL `path` or `rgb` (`COOK_TORRANCE_STATUS_NULL_POINTER`); zero or overflowing
+ * dimensions, an unknown extension, a path that is not UTF-8, a non-finite exposure
+ * (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`); a file that cannot be created or written
+ * (`COOK_TORRANCE_STATUS_IO`, with the system's message in the last error). The file is
+ * written under a temporary name and renamed, so a failure leaves no partial file.
+ *
+ * # Safety
+ * `path` is NULL or a NUL-terminated string; `rgb` is NULL or points to
+ * `width * height * 3` readable floats.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_image_write(const char *path,
+                                               const float *rgb,
+                                               uint32_t width,
+                                               uint32_t height,
+                                               float exposure);
 
 #ifdef __cplusplus
 }  // extern "C"

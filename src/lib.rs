@@ -8,6 +8,7 @@
 //!
 //! - [`model`]: the formulas, in pure Rust on `glam` types.
 //! - [`batch`]: evaluation over slices.
+//! - [`picture`]: PNG, EXR and HDR output of rendered pictures.
 //! - [`ffi`]: the C ABI of `include/cook_torrance.h`, a thin checked translation of the two.
 //!
 //! ```
@@ -25,3 +26,4 @@
 pub mod batch;
 pub mod ffi;
 pub mod model;
+pub mod picture;

@@ -11,8 +11,9 @@ use std::mem::{align_of, offset_of, size_of};
 use std::process::Command;
 use support::c::{self, Link};
 
-/// Every function of `shared/API.md` this library provides.
-const CONTRACT_FUNCTIONS: [&str; 12] = [
+/// Every function of `shared/API.md` this library provides (the sampling functions are a
+/// later issue), and the additions: `cook_torrance_fresnel`.
+const CONTRACT_FUNCTIONS: [&str; 14] = [
     "cook_torrance_abi_version",
     "cook_torrance_version_string",
     "cook_torrance_status_str",
@@ -25,6 +26,8 @@ const CONTRACT_FUNCTIONS: [&str; 12] = [
     "cook_torrance_eval_batch",
     "cook_torrance_eval_batch_soa",
     "cook_torrance_eval_batch_indexed",
+    "cook_torrance_image_write",
+    "cook_torrance_fresnel",
 ];
 
 fn c_layout() -> HashMap<String, usize> {

@@ -775,6 +775,48 @@ fn edge_values_that_are_valid() {
 }
 
 #[test]
+fn fresnel_query_checks_its_arguments() {
+    let m = default_material();
+    let f = "cook_torrance_fresnel";
+    let mut out = SENTINEL;
+    unsafe {
+        expect(
+            cook_torrance_fresnel(null(), 0.5, &mut out),
+            S::NullPointer,
+            f,
+            &["m is NULL"],
+        );
+        expect(
+            cook_torrance_fresnel(&m, 0.5, null_mut()),
+            S::NullPointer,
+            f,
+            &["out is NULL"],
+        );
+        for bad in [-0.1f32, 1.0001, f32::NAN, f32::INFINITY] {
+            expect(
+                cook_torrance_fresnel(&m, bad, &mut out),
+                S::InvalidArgument,
+                f,
+                &["cos_theta"],
+            );
+        }
+        let broken = cook_torrance_material { fresnel: 9, ..m };
+        expect(
+            cook_torrance_fresnel(&broken, 0.5, &mut out),
+            S::InvalidMaterial,
+            f,
+            &["m->fresnel = 9"],
+        );
+        assert_eq!(out, SENTINEL);
+        assert_eq!(cook_torrance_fresnel(&m, 1.0, &mut out), S::Ok);
+    }
+    assert!(
+        (out.r - 0.04).abs() < 1e-6,
+        "F0 of eta 1.5 is 0.04: {out:?}"
+    );
+}
+
+#[test]
 fn presets_by_name() {
     let mut m = default_material();
     unsafe {

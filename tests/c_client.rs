@@ -79,6 +79,18 @@ fn check_output(stdout: &str) {
         first("error_null"),
         "error_null cook_torrance_eval: m is NULL"
     );
+    let f0 = gold
+        .eta
+        .to_array()
+        .into_iter()
+        .zip(gold.k.to_array())
+        .map(|(n, k)| support::reference::f0(n as f64, k as f64));
+    for (got, want) in numbers(first("fresnel_gold_normal")).iter().zip(f0) {
+        assert!(
+            (*got as f64 - want).abs() < 1e-6 * want,
+            "F(0) of gold {got} vs {want}"
+        );
+    }
     assert_eq!(*lines.last().unwrap(), "done");
 }
 
@@ -86,7 +98,12 @@ fn build_and_check(link: Link) {
     let dir = c::scratch(&format!("client-{link:?}"));
     let src = c::manifest_dir().join("tests/c/client.c");
     let exe = c::build(&src, &dir, "client", link, &[]);
-    check_output(&c::run_ok(&mut Command::new(exe)));
+    check_output(&c::run_ok(Command::new(exe).current_dir(&dir)));
+    let written = image::open(dir.join("client.exr"))
+        .expect("client.exr")
+        .to_rgb32f();
+    assert_eq!(written.as_raw(), &[0.18, 0.5, 1.0, 0.0, 0.25, 2.0]);
+    assert!(!dir.join("client.bmp").exists());
 }
 
 #[test]
@@ -118,5 +135,5 @@ fn c_client_compiles_as_cxx() {
             .arg("-o")
             .arg(&exe),
     );
-    check_output(&c::run_ok(&mut Command::new(exe)));
+    check_output(&c::run_ok(Command::new(exe).current_dir(&dir)));
 }

@@ -6,6 +6,7 @@
 use super::types::cook_torrance_status;
 use crate::batch::InvalidElements;
 use crate::model::MaterialError;
+use crate::picture::PictureError;
 use std::cell::RefCell;
 use std::fmt::{self, Write};
 
@@ -34,6 +35,10 @@ pub(crate) enum Failure {
     Material(Place, MaterialError),
     /// Any other invalid argument, described in full.
     Argument(&'static str, &'static str),
+    /// A picture that cannot be written as asked (size, extension, exposure).
+    Picture(PictureError),
+    /// A picture file that cannot be created or written.
+    Io(PictureError),
 }
 
 /// Which material a material failure is about.
@@ -67,7 +72,9 @@ impl Failure {
             | Failure::TooLarge(_)
             | Failure::Direction(_)
             | Failure::Elements(_)
-            | Failure::Argument(..) => cook_torrance_status::InvalidArgument,
+            | Failure::Argument(..)
+            | Failure::Picture(_) => cook_torrance_status::InvalidArgument,
+            Failure::Io(_) => cook_torrance_status::Io,
         }
     }
 }
@@ -90,6 +97,7 @@ impl fmt::Display for Failure {
             }
             Failure::Material(place, e) => write!(f, "{place}{e}"),
             Failure::Argument(arg, what) => write!(f, "{arg} {what}"),
+            Failure::Picture(e) | Failure::Io(e) => write!(f, "{e}"),
         }
     }
 }

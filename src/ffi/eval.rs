@@ -85,6 +85,34 @@ pub unsafe extern "C" fn cook_torrance_eval_terms(
     })
 }
 
+/// Writes the Fresnel reflectance `F` of material `*m` (its `fresnel`, `eta` and `k`) at
+/// `cos_theta`, the cosine between the direction and the micro-normal, to `*out`. It is the
+/// weight of a mirror reflection (times `m->specular`): a renderer tracing reflection rays
+/// uses it where `cook_torrance_eval` shades lights. `cos_theta` must be in [0, 1].
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_rgb`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_fresnel(
+    m: *const cook_torrance_material,
+    cos_theta: c_float,
+    out: *mut cook_torrance_rgb,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_fresnel", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        if !(0.0..=1.0).contains(&cos_theta) {
+            return Err(Failure::Argument("cos_theta", "is not in [0, 1]"));
+        }
+        let f = m.fresnel.eval(cos_theta, m.eta, m.k);
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(f.into()) };
+        Ok(())
+    })
+}
+
 /// Evaluates `count` elements with one material: `out[i]` is the result for `n[i]`, `l[i]`,
 /// `v[i]` (arrays of structures). `count == 0` succeeds at once, whatever the pointers.
 ///

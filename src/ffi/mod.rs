@@ -15,6 +15,7 @@ pub mod types;
 pub mod info;
 pub mod material;
 pub mod eval;
+pub mod picture;
 pub mod boundary;
 pub(crate) mod error;
 #[cfg(feature = "test-hooks")]
@@ -23,4 +24,5 @@ pub mod test_hooks;
 pub use eval::*;
 pub use info::*;
 pub use material::*;
+pub use picture::*;
 pub use types::*;

@@ -89,6 +89,19 @@ int main(void) {
     printf("error_null %s\n", message);
     CHECK(cook_torrance_material_preset("unobtainium", &gold), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
     CHECK(cook_torrance_eval_batch(NULL, NULL, NULL, NULL, NULL, 0), COOK_TORRANCE_STATUS_OK);
+
+    CHECK(cook_torrance_material_preset("gold", &gold), COOK_TORRANCE_STATUS_OK);
+    CHECK(cook_torrance_fresnel(&gold, 1.0f, &one), COOK_TORRANCE_STATUS_OK);
+    print_rgb("fresnel_gold_normal", one);
+    CHECK(cook_torrance_fresnel(&gold, 1.5f, &one), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
+    {
+        float pixels[2 * 1 * 3] = {0.18f, 0.5f, 1.0f, 0.0f, 0.25f, 2.0f};
+        CHECK(cook_torrance_image_write("client.exr", pixels, 2, 1, 0.0f), COOK_TORRANCE_STATUS_OK);
+        CHECK(cook_torrance_image_write("client.bmp", pixels, 2, 1, 0.0f),
+              COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
+        CHECK(cook_torrance_image_write("no/such/dir/client.png", pixels, 2, 1, 0.0f),
+              COOK_TORRANCE_STATUS_IO);
+    }
     printf("done\n");
     return EXIT_SUCCESS;
 }

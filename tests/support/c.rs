@@ -124,16 +124,17 @@ pub enum Link {
     Shared,
 }
 
-/// Compiles the C99 program `source` (a file) into `dir/name`, strict warnings, linked as `link`.
+/// Compiles the C99 program `source` (a file) into `dir/name`, strict warnings, linked as `link`;
+/// `extra` (flags or further libraries) comes last.
 pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) -> PathBuf {
     let exe = dir.join(name);
     let mut cmd = Command::new("cc");
     cmd.arg("-std=c99")
         .args(STRICT)
         .arg("-O1")
+        .arg("-g")
         .arg("-I")
-        .arg(include_dir())
-        .args(extra);
+        .arg(include_dir());
     cmd.arg(source).arg("-o").arg(&exe);
     match link {
         Link::Static => {
@@ -147,6 +148,7 @@ pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) 
             cmd.arg("-lcook_torrance").arg("-lm");
         }
     }
+    cmd.args(extra);
     run_ok(&mut cmd);
     exe
 }
