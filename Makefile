@@ -4,6 +4,7 @@
 #                  out/demo.png (1280x720)
 #   make test      every test: Rust value/ABI/bad-input tests, C programs, header drift, lint
 #   make install   PREFIX=/usr/local: shared and static library, header, pkg-config, CMake
+#   make bench     throughput through the C ABI (c_examples/bench.c), JSON in target/bench.json
 #   make header    regenerate include/cook_torrance.h from src/ffi (cbindgen)
 #   make build     release build of the shared and static libraries
 
@@ -25,7 +26,7 @@ STATIC_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl
 
 DEMO_ARGS ?= --width 1280 --height 720 --spp 16 --out out/demo.png
 
-.PHONY: all build test lint header install install-files embree demo clean
+.PHONY: all build test lint header install install-files embree demo bench clean
 
 all: build
 
@@ -33,9 +34,16 @@ build:
 	$(CARGO) build --release
 
 # The tests link C programs against target/debug/libcook_torrance.{a,so}: build them first.
+# The value, bad-input, fuzz and kernel tests run again on each instruction-set path
+# (COOK_TORRANCE_ISA; a path this CPU lacks falls back to the fastest it has).
+ISA_TESTS := --test values --test bad_input --test fuzz_ffi --test kernels
 test: lint
 	$(CARGO) build --features test-hooks
 	$(CARGO) test --no-fail-fast --features test-hooks
+	for isa in portable avx2 avx512; do \
+	    echo "== batch tests with COOK_TORRANCE_ISA=$$isa"; \
+	    COOK_TORRANCE_ISA=$$isa $(CARGO) test --features test-hooks $(ISA_TESTS) || exit 1; \
+	done
 
 lint:
 	$(CARGO) fmt --check
@@ -89,6 +97,12 @@ demo: build embree
 	mkdir -p out
 	target/c_examples/embree_demo $(DEMO_ARGS)
 	@echo "make demo: the picture is out/demo.png"
+
+bench: build
+	mkdir -p target/c_examples
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -Iinclude c_examples/bench.c \
+	    target/release/libcook_torrance.a $(STATIC_LIBS) -o target/c_examples/bench
+	target/c_examples/bench target/bench.json
 
 clean:
 	$(CARGO) clean

@@ -115,6 +115,13 @@
 #define COOK_TORRANCE_ABI_VERSION 1
 
 /**
+ * Below this `exp` returns 0: `e^−69 ≈ 1e-30`, and smaller results would bring subnormal
+ * numbers into the arithmetic that follows, which x86 processors run through a slow microcode
+ * path (a hundred times slower, for every lane of a vector).
+ */
+#define EXP_FLUSH -69.0
+
+/**
  * The result of every fallible function. Values are never reused or renumbered.
  */
 enum cook_torrance_status
@@ -153,6 +160,35 @@ enum cook_torrance_status
 typedef enum cook_torrance_status cook_torrance_status;
 #else
 typedef uint32_t cook_torrance_status;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * An instruction set the kernel is compiled for.
+ */
+enum Isa
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    /**
+     * Baseline x86-64 (SSE2), or the target's baseline elsewhere.
+     */
+    ISA_PORTABLE = 0,
+    /**
+     * AVX2 with FMA.
+     */
+    ISA_AVX2 = 1,
+    /**
+     * AVX-512 (F, VL, DQ, BW).
+     */
+    ISA_AVX512 = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum Isa Isa;
+#else
+typedef uint32_t Isa;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -337,6 +373,11 @@ typedef struct cook_torrance_rgb_soa {
     float *b;
 } cook_torrance_rgb_soa;
 
+/**
+ * Every path, slowest first.
+ */
+#define Isa_ALL { Isa_Portable, Isa_Avx2, Isa_Avx512, }
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -370,6 +411,15 @@ const char *cook_torrance_status_str(uint32_t status);
  * `buf`, when not NULL, points to `len` writable bytes.
  */
 size_t cook_torrance_last_error(char *buf, size_t len);
+
+/**
+ * The instruction set the batch functions run on in this process: `"avx512"`, `"avx2"` or
+ * `"portable"` (baseline x86-64). It is the fastest the CPU supports, unless the environment
+ * variable `COOK_TORRANCE_ISA` names another supported one when the first batch call is made;
+ * it does not change afterwards. Static storage, never NULL. Results are the same, bit for
+ * bit, on every path.
+ */
+const char *cook_torrance_isa_name(void);
 
 /**
  * Writes the default material to `*out`: PHYSICAL, BECKMANN, V_CAVITY, DIELECTRIC, no flags,

@@ -12,8 +12,8 @@ use std::process::Command;
 use support::c::{self, Link};
 
 /// Every function of `shared/API.md` this library provides (the sampling functions are a
-/// later issue), and the additions: `cook_torrance_fresnel`.
-const CONTRACT_FUNCTIONS: [&str; 14] = [
+/// later issue), and the additions: `cook_torrance_fresnel`, `cook_torrance_isa_name`.
+const CONTRACT_FUNCTIONS: [&str; 15] = [
     "cook_torrance_abi_version",
     "cook_torrance_version_string",
     "cook_torrance_status_str",
@@ -28,6 +28,7 @@ const CONTRACT_FUNCTIONS: [&str; 14] = [
     "cook_torrance_eval_batch_indexed",
     "cook_torrance_image_write",
     "cook_torrance_fresnel",
+    "cook_torrance_isa_name",
 ];
 
 fn c_layout() -> HashMap<String, usize> {

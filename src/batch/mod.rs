@@ -2,10 +2,12 @@
 //! per element chosen by index.
 //!
 //! An element whose `n`, `l` or `v` is zero or not finite gets `(0, 0, 0)`; the others are still
-//! evaluated, and the first bad element is reported. The kernels here are the scalar reference:
-//! one [`model::eval`](crate::model::eval) per element, no allocation.
+//! evaluated, and the first bad element is reported. The work is done by the vectorized
+//! [`kernel`], on the instruction set chosen at run time; nothing allocates.
 
-use crate::model::{self, Material, is_valid_direction};
+pub mod kernel;
+
+use crate::model::{Material, is_valid_direction};
 use glam::Vec3;
 use std::fmt;
 
@@ -58,6 +60,14 @@ impl Vec3Slices<'_> {
         Vec3::new(self.x[i], self.y[i], self.z[i])
     }
 
+    /// Copies elements `start..start + dst.len()` into `dst`.
+    #[inline]
+    fn gather(&self, start: usize, dst: &mut [Vec3]) {
+        for (k, d) in dst.iter_mut().enumerate() {
+            *d = self.get(start + k);
+        }
+    }
+
     fn len(&self) -> usize {
         assert!(
             self.x.len() == self.y.len() && self.y.len() == self.z.len(),
@@ -78,38 +88,6 @@ pub struct RgbSlicesMut<'a> {
     pub b: &'a mut [f32],
 }
 
-/// Collects the invalid elements of one batch.
-#[derive(Default)]
-struct Tally(Option<InvalidElements>);
-
-impl Tally {
-    /// The result of element `i` (zero, and counted, when `bad` names an invalid input).
-    #[inline]
-    fn element(
-        &mut self,
-        i: usize,
-        bad: Option<&'static str>,
-        value: impl FnOnce() -> Vec3,
-    ) -> Vec3 {
-        match bad {
-            None => value(),
-            Some(argument) => {
-                let t = self.0.get_or_insert(InvalidElements {
-                    first: i,
-                    argument,
-                    count: 0,
-                });
-                t.count += 1;
-                Vec3::ZERO
-            }
-        }
-    }
-
-    fn finish(self) -> Result<(), InvalidElements> {
-        self.0.map_or(Ok(()), Err)
-    }
-}
-
 /// Which of `n`, `l`, `v` is invalid first, if any.
 #[inline]
 fn invalid_direction(n: Vec3, l: Vec3, v: Vec3) -> Option<&'static str> {
@@ -127,6 +105,38 @@ fn assert_lengths(lengths: &[usize]) -> usize {
     lengths[0]
 }
 
+/// `Ok` when no element was invalid; else the first one, found by `why` (which names the bad
+/// input of element `i`, if any).
+fn report(
+    invalid: usize,
+    count: usize,
+    why: impl Fn(usize) -> Option<&'static str>,
+) -> Result<(), InvalidElements> {
+    if invalid == 0 {
+        return Ok(());
+    }
+    let (first, argument) = (0..count)
+        .find_map(|i| why(i).map(|a| (i, a)))
+        .expect("an invalid element");
+    Err(InvalidElements {
+        first,
+        argument,
+        count: invalid,
+    })
+}
+
+/// Runs the kernel for `m` on the active instruction set.
+#[inline]
+fn run_kernel(m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3], out: &mut [Vec3]) -> usize {
+    let kernel = kernel::select(kernel::active(), m);
+    // SAFETY: `active` only chooses instruction sets this CPU supports; the slices have one
+    // length (checked by the callers).
+    unsafe { kernel(m, n, l, v, out) }
+}
+
+/// Elements handled at a time by the SoA and indexed batches (their scratch lives on the stack).
+const CHUNK: usize = 256;
+
 /// `out[i] = eval(m, n[i], l[i], v[i])`. `m` must be valid.
 ///
 /// # Errors
@@ -142,12 +152,8 @@ pub fn eval_aos(
     out: &mut [Vec3],
 ) -> Result<(), InvalidElements> {
     let count = assert_lengths(&[n.len(), l.len(), v.len(), out.len()]);
-    let mut tally = Tally::default();
-    for i in 0..count {
-        let (n, l, v) = (n[i], l[i], v[i]);
-        out[i] = tally.element(i, invalid_direction(n, l, v), || model::eval(m, n, l, v));
-    }
-    tally.finish()
+    let invalid = run_kernel(m, n, l, v, out);
+    report(invalid, count, |i| invalid_direction(n[i], l[i], v[i]))
 }
 
 /// The structure-of-arrays form of [`eval_aos`].
@@ -172,17 +178,30 @@ pub fn eval_soa(
         out.g.len(),
         out.b.len(),
     ]);
-    let mut tally = Tally::default();
-    for i in 0..count {
-        let (n, l, v) = (n.get(i), l.get(i), v.get(i));
-        let rgb = tally.element(i, invalid_direction(n, l, v), || model::eval(m, n, l, v));
-        (out.r[i], out.g[i], out.b[i]) = (rgb.x, rgb.y, rgb.z);
+    let mut scratch = [[Vec3::ZERO; CHUNK]; 4];
+    let mut invalid = 0;
+    for start in (0..count).step_by(CHUNK) {
+        let len = CHUNK.min(count - start);
+        let [sn, sl, sv, so] = &mut scratch;
+        n.gather(start, &mut sn[..len]);
+        l.gather(start, &mut sl[..len]);
+        v.gather(start, &mut sv[..len]);
+        invalid += run_kernel(m, &sn[..len], &sl[..len], &sv[..len], &mut so[..len]);
+        for (k, rgb) in so[..len].iter().enumerate() {
+            (out.r[start + k], out.g[start + k], out.b[start + k]) = (rgb.x, rgb.y, rgb.z);
+        }
     }
-    tally.finish()
+    report(invalid, count, |i| {
+        invalid_direction(n.get(i), l.get(i), v.get(i))
+    })
 }
 
 /// `out[i] = eval(materials[material_ids[i]], n[i], l[i], v[i])`; an id out of range makes the
 /// element invalid. Every material must be valid.
+///
+/// Elements are taken `CHUNK` at a time; a chunk of one id goes to the kernel as it is, any
+/// other is sorted by id (on the stack) and each id's elements are gathered, evaluated
+/// together and scattered back, so random ids still run at vector speed.
 ///
 /// # Errors
 /// The invalid elements, which are set to zero while the others are evaluated.
@@ -198,19 +217,89 @@ pub fn eval_indexed(
     out: &mut [Vec3],
 ) -> Result<(), InvalidElements> {
     let count = assert_lengths(&[material_ids.len(), n.len(), l.len(), v.len(), out.len()]);
-    let mut tally = Tally::default();
-    for i in 0..count {
-        let (n, l, v) = (n[i], l[i], v[i]);
-        let material = usize::try_from(material_ids[i])
-            .ok()
-            .and_then(|id| materials.get(id));
-        let bad = match material {
-            None => Some("material_ids"),
-            Some(_) => invalid_direction(n, l, v),
-        };
-        out[i] = tally.element(i, bad, || {
-            material.map_or(Vec3::ZERO, |m| model::eval(m, n, l, v))
-        });
+    let material = |id: u32| usize::try_from(id).ok().and_then(|id| materials.get(id));
+    let mut invalid = 0;
+    for start in (0..count).step_by(CHUNK) {
+        let end = (start + CHUNK).min(count);
+        let ids = &material_ids[start..end];
+        if ids.iter().all(|&id| id == ids[0]) {
+            invalid += match material(ids[0]) {
+                Some(m) => run_kernel(
+                    m,
+                    &n[start..end],
+                    &l[start..end],
+                    &v[start..end],
+                    &mut out[start..end],
+                ),
+                None => {
+                    out[start..end].fill(Vec3::ZERO);
+                    end - start
+                }
+            };
+            continue;
+        }
+        invalid += eval_mixed_chunk(&material, ids, start, n, l, v, out);
     }
-    tally.finish()
+    report(invalid, count, |i| match material(material_ids[i]) {
+        None => Some("material_ids"),
+        Some(_) => invalid_direction(n[i], l[i], v[i]),
+    })
+}
+
+/// One chunk of [`eval_indexed`] with several ids: sorted by id, gathered, evaluated per id,
+/// scattered back. Returns the number of invalid elements.
+fn eval_mixed_chunk<'m>(
+    material: &impl Fn(u32) -> Option<&'m Material>,
+    ids: &[u32],
+    start: usize,
+    n: &[Vec3],
+    l: &[Vec3],
+    v: &[Vec3],
+    out: &mut [Vec3],
+) -> usize {
+    let len = ids.len();
+    let mut order = [(0u32, 0u16); CHUNK];
+    for (k, &id) in ids.iter().enumerate() {
+        order[k] = (id, k as u16);
+    }
+    let order = &mut order[..len];
+    order.sort_unstable();
+    let mut scratch = [[Vec3::ZERO; CHUNK]; 4];
+    let mut invalid = 0;
+    let mut run_start = 0;
+    while run_start < len {
+        let id = order[run_start].0;
+        let run_len = order[run_start..]
+            .iter()
+            .take_while(|(i, _)| *i == id)
+            .count();
+        let run = &order[run_start..run_start + run_len];
+        match material(id) {
+            Some(m) => {
+                let [sn, sl, sv, so] = &mut scratch;
+                for (k, &(_, e)) in run.iter().enumerate() {
+                    let e = start + e as usize;
+                    (sn[k], sl[k], sv[k]) = (n[e], l[e], v[e]);
+                }
+                invalid += run_kernel(
+                    m,
+                    &sn[..run_len],
+                    &sl[..run_len],
+                    &sv[..run_len],
+                    &mut so[..run_len],
+                );
+                for (k, &(_, e)) in run.iter().enumerate() {
+                    out[start + e as usize] = so[k];
+                }
+            }
+            None => {
+                for &(_, e) in run {
+                    out[start + e as usize] = Vec3::ZERO;
+                }
+                invalid += run_len;
+            }
+        }
+        run_start += run_len;
+    }
+    invalid
 }

@@ -3,6 +3,7 @@
 use super::boundary::ffi_boundary;
 use super::error;
 use super::types::{COOK_TORRANCE_ABI_VERSION, cook_torrance_status};
+use crate::batch::kernel;
 use std::ffi::CStr;
 use std::os::raw::c_char;
 
@@ -67,5 +68,20 @@ pub unsafe extern "C" fn cook_torrance_last_error(buf: *mut c_char, len: usize) 
             unsafe { std::slice::from_raw_parts_mut(buf.cast::<u8>(), len) }
         });
         error::copy_last_error(buf)
+    })
+}
+
+/// The instruction set the batch functions run on in this process: `"avx512"`, `"avx2"` or
+/// `"portable"` (baseline x86-64). It is the fastest the CPU supports, unless the environment
+/// variable `COOK_TORRANCE_ISA` names another supported one when the first batch call is made;
+/// it does not change afterwards. Static storage, never NULL. Results are the same, bit for
+/// bit, on every path.
+#[unsafe(no_mangle)]
+pub extern "C" fn cook_torrance_isa_name() -> *const c_char {
+    const NAMES: [&CStr; 3] = [c"portable", c"avx2", c"avx512"];
+    ffi_boundary!("cook_torrance_isa_name", on_panic = NAMES[0].as_ptr(), {
+        let isa = kernel::active();
+        debug_assert_eq!(NAMES[isa as usize].to_bytes(), isa.name().as_bytes());
+        NAMES[isa as usize].as_ptr()
     })
 }

@@ -14,7 +14,7 @@
 //! the horizon, where `tan²θ` overflows.
 
 use super::material::Distribution;
-use super::math::{FRAC_1_SQRT_PI, erfc, sqr};
+use super::math::{FRAC_1_SQRT_PI, erfc, exp, ln, ln_1p, sqr};
 use std::f32::consts::PI;
 
 /// `exp(−x)` for `x` beyond this is below `f32`'s smallest normal: Beckmann's `D` is then zero to
@@ -22,7 +22,7 @@ use std::f32::consts::PI;
 const MAX_BECKMANN_EXPONENT: f32 = 87.0;
 
 /// Blinn–Phong's exponent `e = 2/m² − 2` for roughness `m`, 0 for `m >= 1`.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn blinn_phong_exponent(m: f32) -> f32 {
     (2.0 / sqr(m) - 2.0).max(0.0)
@@ -30,7 +30,7 @@ pub fn blinn_phong_exponent(m: f32) -> f32 {
 
 impl Distribution {
     /// `D_n(θ_m)` for roughness `m > 0`, given `cos θ_m > 0` and `sin²θ_m`.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn d(self, m: f32, cos_theta_m: f32, sin2_theta_m: f32) -> f32 {
         let cos2_theta_m = sqr(cos_theta_m);
@@ -42,7 +42,7 @@ impl Distribution {
                 if x >= MAX_BECKMANN_EXPONENT {
                     return 0.0;
                 }
-                (-x).exp() / (PI * m2 * sqr(cos2_theta_m))
+                exp(-x) / (PI * m2 * sqr(cos2_theta_m))
             }
             // cos⁴θ (m² + tan²θ)² = (m² cos²θ + sin²θ)²: no tangent, finite at the horizon.
             Distribution::Ggx => {
@@ -54,17 +54,17 @@ impl Distribution {
                 // cos^e amplifies the rounding of cos θ_m e-fold; near the peak take ln cos from
                 // sin², which keeps its relative precision there.
                 let ln_cos = if cos2_theta_m > 0.5 {
-                    0.5 * (-sin2_theta_m).ln_1p()
+                    0.5 * ln_1p(-sin2_theta_m)
                 } else {
-                    cos_theta_m.ln()
+                    ln(cos_theta_m)
                 };
-                (e + 2.0) / (2.0 * PI) * (e * ln_cos).exp()
+                (e + 2.0) / (2.0 * PI) * exp(e * ln_cos)
             }
         }
     }
 
     /// Smith's `Λ(θ)` for roughness `m > 0`, given `cos θ > 0` and `sin²θ`.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn lambda(self, m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
         match self {
@@ -84,10 +84,10 @@ impl Distribution {
 }
 
 /// Beckmann's exact `Λ = (exp(−a²)/(a√π) − erfc(a))/2`, `a = cos θ/(m sin θ)`.
-#[inline]
+#[inline(always)]
 fn beckmann_lambda(m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
     // At θ = 0, a = ∞ and both terms are exactly 0.
     let a = cos_theta / (m * sin2_theta.sqrt());
     // Λ >= 0; the difference of two nearly equal tails can round below.
-    0.5 * ((-a * a).exp() * FRAC_1_SQRT_PI / a - erfc(a)).max(0.0)
+    0.5 * (exp(-a * a) * FRAC_1_SQRT_PI / a - erfc(a)).max(0.0)
 }

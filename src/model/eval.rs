@@ -40,7 +40,7 @@ pub struct Terms {
 
 impl Terms {
     /// `specular + diffuse`: what [`eval`] returns.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn total(&self) -> Vec3 {
         saturate(self.specular + self.diffuse)
@@ -51,7 +51,7 @@ impl Terms {
 /// a light's intensity by), for normal `n`, light direction `l` and view direction `v` in any
 /// common frame, not necessarily unit length. Zero below the horizon and for zero or
 /// non-finite vectors. `m` must be valid ([`Material::validate`]).
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn eval(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
     eval_terms(m, n, l, v).total()
@@ -59,7 +59,7 @@ pub fn eval(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
 
 /// The factors of [`eval`]. Below the horizon only the four cosines are set; for a zero or
 /// non-finite vector everything is zero.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn eval_terms(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
     match Geometry::new(n, l, v, m.two_sided()) {
@@ -69,7 +69,7 @@ pub fn eval_terms(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
 }
 
 /// [`eval_terms`] for a geometry already computed.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn eval_geometry(m: &Material, geometry: &Geometry) -> Terms {
     let g = geometry;
@@ -108,7 +108,7 @@ struct Lobes {
 }
 
 impl Lobes {
-    #[inline]
+    #[inline(always)]
     fn new(m: &Material, geometry: &Geometry) -> Self {
         let (d1, g1) = lobe(m, m.roughness, geometry);
         if m.weight2 == 0.0 {
@@ -134,7 +134,7 @@ impl Lobes {
 }
 
 /// `(D_n, G)` of one lobe of roughness `roughness`.
-#[inline]
+#[inline(always)]
 fn lobe(m: &Material, roughness: f32, g: &Geometry) -> (f32, f32) {
     let r = roughness.clamp(Material::MIN_ROUGHNESS, Material::MAX_ROUGHNESS);
     let d = m.distribution.d(r, g.cos_theta_m, g.sin2_theta_m);
@@ -142,7 +142,7 @@ fn lobe(m: &Material, roughness: f32, g: &Geometry) -> (f32, f32) {
 }
 
 /// Results that would overflow `f32` saturate at `f32::MAX`: never infinite.
-#[inline]
+#[inline(always)]
 fn saturate(x: Vec3) -> Vec3 {
     x.min(Vec3::splat(f32::MAX))
 }

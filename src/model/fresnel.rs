@@ -18,7 +18,7 @@ const MAX_INDEX: f32 = 1e3;
 
 impl Fresnel {
     /// `F` per channel at `cos_theta = v·h` in `(0, 1]`, for index `eta + i k`.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn eval(self, cos_theta: f32, eta: Vec3, k: Vec3) -> Vec3 {
         let eta = eta.clamp(Vec3::splat(MIN_INDEX), Vec3::splat(MAX_INDEX));
@@ -40,14 +40,14 @@ impl Fresnel {
 }
 
 /// `F0 = ((η−1)² + k²)/((η+1)² + k²)`, the reflectance at normal incidence.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn reflectance_at_normal(eta: f32, k: f32) -> f32 {
     (sqr(eta - 1.0) + sqr(k)) / (sqr(eta + 1.0) + sqr(k))
 }
 
 /// The dielectric Fresnel term of Cook & Torrance.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn dielectric(c: f32, eta: f32) -> f32 {
     // (η−1)(η+1) rather than η² − 1: exact-ish for η close to 1, where F is tiny.
@@ -70,7 +70,7 @@ pub fn dielectric(c: f32, eta: f32) -> f32 {
 /// `c − w = (1 − ñ²)/(c + w)` and `ñ²c − w = (ñ² − 1)((ñ² + 1)c² − 1)/(ñ²c + w)`, so that
 /// `F = ½ |ñ² − 1|² (1/|c + w|⁴ + |(ñ² + 1)c² − 1|²/|ñ²c + w|⁴)`: a sum of squares, accurate
 /// even where `F` is small (`ñ` close to 1).
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
     // Below 1e-6, F is within ~1e-5 of its limit and |c + w|⁴ could underflow.
@@ -81,7 +81,8 @@ pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
     let u = (eta - 1.0) * (eta + 1.0) - sqr(k);
     // z = ñ² − sin²θ = (u + c²) + 2iηk and w = √z = a + ib, each part from the stable branch.
     let re_z = u + c2;
-    let abs_z = re_z.hypot(two_eta_k);
+    // |z|: both parts stay below ~1e6 for the clamped indices, so no overflow.
+    let abs_z = (sqr(re_z) + sqr(two_eta_k)).sqrt();
     let (a, b) = if re_z >= 0.0 {
         let a = (0.5 * (abs_z + re_z)).sqrt();
         (a, if a > 0.0 { 0.5 * two_eta_k / a } else { 0.0 })
@@ -96,7 +97,7 @@ pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
 }
 
 /// Schlick's approximation with reflectance `f0` at normal incidence.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn schlick(c: f32, f0: f32) -> f32 {
     f0 + (1.0 - f0) * pow5(1.0 - c)

@@ -29,7 +29,7 @@ pub struct Geometry {
 }
 
 /// Whether `w` can serve as a direction: every component finite, not all zero.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn is_valid_direction(w: Vec3) -> bool {
     w.is_finite() && w != Vec3::ZERO
@@ -39,11 +39,18 @@ impl Geometry {
     /// The geometry of normal `n`, light direction `l` and view direction `v`. With
     /// `two_sided`, `n` is negated first when `n·v < 0`. `None` when a vector is zero or not
     /// finite.
+    #[inline(always)]
     #[must_use]
     pub fn new(n: Vec3, l: Vec3, v: Vec3, two_sided: bool) -> Option<Self> {
-        if !(is_valid_direction(n) && is_valid_direction(l) && is_valid_direction(v)) {
-            return None;
-        }
+        let valid = is_valid_direction(n) && is_valid_direction(l) && is_valid_direction(v);
+        valid.then(|| Self::from_directions(n, l, v, two_sided))
+    }
+
+    /// [`Geometry::new`] without the validity check: zero or non-finite vectors give
+    /// meaningless (NaN) values. For kernels that check validity separately.
+    #[inline(always)]
+    #[must_use]
+    pub fn from_directions(n: Vec3, l: Vec3, v: Vec3, two_sided: bool) -> Self {
         // Every finite f32 vector squares without overflow or underflow in f64.
         let mut n = n.as_dvec3().normalize();
         let (l, v) = (l.as_dvec3().normalize(), v.as_dvec3().normalize());
@@ -60,7 +67,7 @@ impl Geometry {
             // l = −v: no half vector.
             (0.0, 0.0, 1.0)
         };
-        Some(Self {
+        Self {
             cos_theta_i: n.dot(l).clamp(-1.0, 1.0) as f32,
             cos_theta_o: cos_theta_o.clamp(-1.0, 1.0) as f32,
             cos_theta_m: cos_theta_m.clamp(-1.0, 1.0) as f32,
@@ -68,12 +75,12 @@ impl Geometry {
             sin2_theta_i: sin2_between(n, l) as f32,
             sin2_theta_o: sin2_between(n, v) as f32,
             sin2_theta_m: sin2_theta_m as f32,
-        })
+        }
     }
 
     /// Whether the configuration reflects: `l` and `v` above the surface and a half vector
     /// that `f32` can still tell from the horizon (`v·h` of `l ≈ −v` can round to 0).
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn is_reflection(&self) -> bool {
         self.cos_theta_i > 0.0
@@ -85,7 +92,7 @@ impl Geometry {
 
 /// `sin²` of the angle between unit vectors, from the cross product: unlike `1 − cos²` it keeps
 /// its relative precision when the vectors are nearly parallel.
-#[inline]
+#[inline(always)]
 fn sin2_between(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length_squared().min(1.0)
 }

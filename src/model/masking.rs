@@ -12,7 +12,7 @@ use super::material::{Distribution, Masking};
 impl Masking {
     /// `G` for a reflecting configuration (`geometry.is_reflection()`), distribution
     /// `distribution` with roughness `m` (only Smith depends on them).
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn g(self, distribution: Distribution, m: f32, geometry: &Geometry) -> f32 {
         let g = geometry;

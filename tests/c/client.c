@@ -39,6 +39,7 @@ int main(void) {
 
     printf("abi %u %u\n", cook_torrance_abi_version(), (unsigned)COOK_TORRANCE_ABI_VERSION);
     printf("version %s %s\n", cook_torrance_version_string(), COOK_TORRANCE_VERSION_STRING);
+    printf("isa %s\n", cook_torrance_isa_name());
     printf("status_str %s|%s\n", cook_torrance_status_str(COOK_TORRANCE_STATUS_INVALID_MATERIAL),
            cook_torrance_status_str(99));
 

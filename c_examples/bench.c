@@ -1,0 +1,339 @@
+/* bench.c — throughput of cook_torrance through its C ABI, as a C renderer sees it.
+ *
+ * For each material and entry point it times batches of 256, 4096 and 4M elements on one
+ * thread (and 4096 on two threads, each with its own batch), takes the median of at least 5
+ * repetitions after a warm-up, and prints M evaluations/s with the ratio to a plain scalar C
+ * implementation of the lecture's formulas compiled into this program. The 4M lines also give
+ * GB/s, next to a memcpy bandwidth measured in the same run. The results are written as JSON.
+ *
+ * Build and run:  make bench   (writes target/bench.json; `bench FILE quick` times only the
+ *                               4096-element, one-thread lines)
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cook_torrance.h"
+
+enum { REPS = 7, BIG = 4 * 1024 * 1024, MATERIALS = 8 };
+
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int by_value(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n) {
+    qsort(v, (size_t)n, sizeof *v, by_value);
+    return v[n / 2];
+}
+
+static void die(const char *what, cook_torrance_status s) {
+    char msg[256];
+    cook_torrance_last_error(msg, sizeof msg);
+    fprintf(stderr, "bench: %s: %s (%s)\n", what, cook_torrance_status_str(s), msg);
+    exit(EXIT_FAILURE);
+}
+
+/* ---- The lecture's formulas, written plainly as a user would from the slides. ---------- */
+
+static float plain_dot(cook_torrance_vec3 a, cook_torrance_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static cook_torrance_vec3 plain_normalize(cook_torrance_vec3 a) {
+    float s = 1.0f / sqrtf(plain_dot(a, a));
+    cook_torrance_vec3 r = {a.x * s, a.y * s, a.z * s};
+    return r;
+}
+
+/* Cook-Torrance, physical form: Beckmann D, V-cavity G, dielectric F, Lambert. */
+static cook_torrance_rgb plain_eval(const cook_torrance_material *m, cook_torrance_vec3 n,
+                                    cook_torrance_vec3 l, cook_torrance_vec3 v) {
+    cook_torrance_rgb out = {0.0f, 0.0f, 0.0f};
+    n = plain_normalize(n); l = plain_normalize(l); v = plain_normalize(v);
+    float nl = plain_dot(n, l), nv = plain_dot(n, v);
+    if (nl <= 0.0f || nv <= 0.0f) return out;
+    cook_torrance_vec3 h = {l.x + v.x, l.y + v.y, l.z + v.z};
+    h = plain_normalize(h);
+    float nh = plain_dot(n, h), vh = plain_dot(v, h);
+    float m2 = m->roughness * m->roughness;
+    float nh2 = nh * nh;
+    float d = expf((nh2 - 1.0f) / (m2 * nh2)) / (3.14159265f * m2 * nh2 * nh2);
+    float g = fminf(1.0f, fminf(2.0f * nh * nv / vh, 2.0f * nh * nl / vh));
+    float eta = m->eta.r, c = vh;
+    float gg = sqrtf(eta * eta + c * c - 1.0f);
+    float a = (gg - c) / (gg + c), b = (c * (gg + c) - 1.0f) / (c * (gg - c) + 1.0f);
+    float f = 0.5f * a * a * (1.0f + b * b);
+    float spec = f * d * g / (4.0f * nv);
+    out.r = m->diffuse.r * nl / 3.14159265f + m->specular.r * spec;
+    out.g = m->diffuse.g * nl / 3.14159265f + m->specular.g * spec;
+    out.b = m->diffuse.b * nl / 3.14159265f + m->specular.b * spec;
+    return out;
+}
+
+/* ---- Inputs. --------------------------------------------------------------------------- */
+
+typedef struct {
+    cook_torrance_vec3 *n, *l, *v;
+    float *nx, *ny, *nz, *lx, *ly, *lz, *vx, *vy, *vz;
+    cook_torrance_rgb *out;
+    float *r, *g, *b;
+    uint32_t *random_ids, *sorted_ids;
+} batch;
+
+static uint64_t state = 0x9E3779B97F4A7C15ULL;
+static float uniform(void) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (float)(state >> 40) / 16777216.0f;
+}
+
+static cook_torrance_vec3 hemisphere(void) {
+    float z = 0.05f + 0.95f * uniform(), phi = 6.2831853f * uniform(), r = sqrtf(1.0f - z * z);
+    cook_torrance_vec3 w = {r * cosf(phi), r * sinf(phi), z};
+    return w;
+}
+
+static void *checked_malloc(size_t bytes) {
+    void *p = malloc(bytes);
+    if (!p) { fprintf(stderr, "bench: out of memory\n"); exit(EXIT_FAILURE); }
+    return p;
+}
+
+static batch make_batch(size_t count) {
+    batch b;
+    b.n = checked_malloc(count * sizeof *b.n); b.l = checked_malloc(count * sizeof *b.l);
+    b.v = checked_malloc(count * sizeof *b.v); b.out = checked_malloc(count * sizeof *b.out);
+    float **soa[12] = {&b.nx, &b.ny, &b.nz, &b.lx, &b.ly, &b.lz, &b.vx, &b.vy, &b.vz, &b.r, &b.g, &b.b};
+    for (int k = 0; k < 12; ++k) *soa[k] = checked_malloc(count * sizeof(float));
+    b.random_ids = checked_malloc(count * sizeof(uint32_t));
+    b.sorted_ids = checked_malloc(count * sizeof(uint32_t));
+    for (size_t i = 0; i < count; ++i) {
+        cook_torrance_vec3 n = {0.0f, 0.0f, 1.0f};
+        b.n[i] = n; b.l[i] = hemisphere(); b.v[i] = hemisphere();
+        b.nx[i] = n.x; b.ny[i] = n.y; b.nz[i] = n.z;
+        b.lx[i] = b.l[i].x; b.ly[i] = b.l[i].y; b.lz[i] = b.l[i].z;
+        b.vx[i] = b.v[i].x; b.vy[i] = b.v[i].y; b.vz[i] = b.v[i].z;
+        b.random_ids[i] = (uint32_t)(uniform() * MATERIALS) % MATERIALS;
+        b.sorted_ids[i] = (uint32_t)(i * MATERIALS / count);
+    }
+    return b;
+}
+
+static void free_batch(batch *b) {
+    free(b->n); free(b->l); free(b->v); free(b->out);
+    float *soa[12] = {b->nx, b->ny, b->nz, b->lx, b->ly, b->lz, b->vx, b->vy, b->vz, b->r, b->g, b->b};
+    for (int k = 0; k < 12; ++k) free(soa[k]);
+    free(b->random_ids); free(b->sorted_ids);
+}
+
+/* ---- What is timed. -------------------------------------------------------------------- */
+
+typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, PLAIN_C } entry;
+static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids", "indexed, sorted ids", "plain C"};
+
+typedef struct {
+    const cook_torrance_material *m;
+    const cook_torrance_material *materials;
+    entry e;
+    batch *b;
+    size_t count;
+} job;
+
+static void run_once(const job *j) {
+    const batch *b = j->b;
+    cook_torrance_status s = COOK_TORRANCE_STATUS_OK;
+    switch (j->e) {
+    case PER_CALL:
+        for (size_t i = 0; i < j->count && s == COOK_TORRANCE_STATUS_OK; ++i)
+            s = cook_torrance_eval(j->m, b->n[i], b->l[i], b->v[i], &b->out[i]);
+        break;
+    case AOS: s = cook_torrance_eval_batch(j->m, b->n, b->l, b->v, b->out, j->count); break;
+    case SOA: {
+        cook_torrance_vec3_soa n = {b->nx, b->ny, b->nz}, l = {b->lx, b->ly, b->lz}, v = {b->vx, b->vy, b->vz};
+        cook_torrance_rgb_soa o = {b->r, b->g, b->b};
+        s = cook_torrance_eval_batch_soa(j->m, n, l, v, o, j->count);
+        break;
+    }
+    case INDEXED_RANDOM:
+    case INDEXED_SORTED:
+        s = cook_torrance_eval_batch_indexed(j->materials, MATERIALS, j->e == INDEXED_RANDOM ? b->random_ids : b->sorted_ids,
+                                             b->n, b->l, b->v, b->out, j->count);
+        break;
+    case PLAIN_C:
+        for (size_t i = 0; i < j->count; ++i) b->out[i] = plain_eval(j->m, b->n[i], b->l[i], b->v[i]);
+        break;
+    }
+    if (s != COOK_TORRANCE_STATUS_OK) die(entry_names[j->e], s);
+}
+
+/* Repeats the job until at least `seconds` have passed and returns evaluations per second. */
+static double rate(const job *j, double seconds) {
+    size_t done = 0;
+    double t0 = now(), t;
+    do {
+        run_once(j);
+        done += j->count;
+        t = now();
+    } while (t - t0 < seconds);
+    return (double)done / (t - t0);
+}
+
+typedef struct { job j; double result; pthread_barrier_t *start; } thread_arg;
+
+static void *thread_main(void *p) {
+    thread_arg *a = p;
+    pthread_barrier_wait(a->start);
+    a->result = rate(&a->j, 0.15);
+    return NULL;
+}
+
+/* Median over REPS of the rate of `threads` threads, each on its own batch, summed. */
+static double measure(const job *proto, batch *batches, int threads) {
+    double samples[REPS];
+    job warm = *proto;
+    rate(&warm, 0.05);
+    for (int r = 0; r < REPS; ++r) {
+        if (threads == 1) {
+            samples[r] = rate(proto, 0.15);
+            continue;
+        }
+        pthread_t t[2];
+        thread_arg args[2];
+        pthread_barrier_t start;
+        pthread_barrier_init(&start, NULL, (unsigned)threads);
+        for (int k = 0; k < threads; ++k) {
+            args[k].j = *proto;
+            args[k].j.b = &batches[k];
+            args[k].start = &start;
+            pthread_create(&t[k], NULL, thread_main, &args[k]);
+        }
+        samples[r] = 0.0;
+        for (int k = 0; k < threads; ++k) {
+            pthread_join(t[k], NULL);
+            samples[r] += args[k].result;
+        }
+        pthread_barrier_destroy(&start);
+    }
+    return median(samples, REPS);
+}
+
+static double memcpy_bandwidth(size_t bytes) {
+    char *a = checked_malloc(bytes), *b = checked_malloc(bytes);
+    double samples[REPS];
+    memset(a, 1, bytes);
+    memcpy(b, a, bytes);
+    for (int r = 0; r < REPS; ++r) {
+        double t0 = now();
+        memcpy(b, a, bytes);
+        samples[r] = 2.0 * (double)bytes / (now() - t0) * 1e-9; /* read + write */
+    }
+    volatile char sink = b[bytes / 2];
+    (void)sink;
+    free(a);
+    free(b);
+    return median(samples, REPS);
+}
+
+static void cpu_model(char *out, size_t len) {
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    char line[512];
+    snprintf(out, len, "unknown");
+    while (f && fgets(line, sizeof line, f)) {
+        if (!strncmp(line, "model name", 10)) {
+            char *p = strchr(line, ':');
+            if (p) {
+                p += 2;
+                p[strcspn(p, "\n")] = 0;
+                snprintf(out, len, "%s", p);
+            }
+            break;
+        }
+    }
+    if (f) fclose(f);
+}
+
+int main(int argc, char **argv) {
+    const char *json_path = argc > 1 ? argv[1] : "bench.json";
+    /* "quick": 4096 elements on one thread only, for a fast look. */
+    int quick = argc > 2 && !strcmp(argv[2], "quick");
+    cook_torrance_material def, gold, ggx, mixed[MATERIALS];
+    cook_torrance_status s;
+    if ((s = cook_torrance_material_default(&def)) != COOK_TORRANCE_STATUS_OK) die("default", s);
+    if ((s = cook_torrance_material_preset("gold", &gold)) != COOK_TORRANCE_STATUS_OK) die("gold", s);
+    ggx = def;
+    ggx.distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+    ggx.masking = COOK_TORRANCE_MASKING_SMITH;
+    ggx.fresnel = COOK_TORRANCE_FRESNEL_SCHLICK;
+    static const char *const presets[MATERIALS] = {"gold", "silver", "copper", "aluminium", "glass", "plastic", "iron", "diamond"};
+    for (int k = 0; k < MATERIALS; ++k)
+        if ((s = cook_torrance_material_preset(presets[k], &mixed[k])) != COOK_TORRANCE_STATUS_OK) die(presets[k], s);
+    mixed[3].distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+    mixed[5].masking = COOK_TORRANCE_MASKING_SMITH;
+
+    char cpu[256];
+    cpu_model(cpu, sizeof cpu);
+    batch big = make_batch(BIG), second = make_batch(BIG);
+    batch pair[2] = {big, second};
+    double bandwidth = memcpy_bandwidth((size_t)BIG * 48);
+    printf("cook_torrance %s, ISA %s, CPU %s\n", cook_torrance_version_string(), cook_torrance_isa_name(), cpu);
+    printf("memcpy bandwidth %.2f GB/s (read + write, %d MiB)\n", bandwidth, BIG * 48 / (1 << 20));
+    printf("%-34s %-20s %9s %7s %11s %8s\n", "material", "entry point", "elements", "threads", "M evals/s", "x plain");
+
+    FILE *json = fopen(json_path, "w");
+    if (!json) { perror(json_path); return EXIT_FAILURE; }
+    fprintf(json, "{\n  \"isa\": \"%s\",\n  \"cpu\": \"%s\",\n  \"memcpy_gb_per_s\": %.3f,\n  \"results\": [\n",
+            cook_torrance_isa_name(), cpu, bandwidth);
+
+    struct { const char *name; const cook_torrance_material *m; } mats[] = {
+        {"default (Beckmann, V-cavity, diel.)", &def}, {"gold (conductor, Smith)", &gold}, {"GGX + Smith + Schlick", &ggx}};
+    static const size_t sizes[] = {256, 4096, BIG};
+    int first = 1;
+    for (size_t mi = 0; mi < sizeof mats / sizeof mats[0] + 1; ++mi) {
+        int is_mixed = mi == sizeof mats / sizeof mats[0];
+        const char *name = is_mixed ? "8 mixed materials (presets)" : mats[mi].name;
+        const cook_torrance_material *m = is_mixed ? &mixed[0] : mats[mi].m;
+        entry entries_single[] = {PER_CALL, AOS, SOA};
+        entry entries_mixed[] = {INDEXED_SORTED, INDEXED_RANDOM};
+        entry *entries = is_mixed ? entries_mixed : entries_single;
+        int n_entries = is_mixed ? 2 : 3;
+        for (size_t si = quick ? 1 : 0; si < (quick ? 2u : 3u); ++si) {
+            /* The plain C baseline for this material and size, measured in this run. */
+            job plain = {m, mixed, PLAIN_C, &big, sizes[si]};
+            double base = measure(&plain, pair, 1);
+            for (int ei = 0; ei < n_entries; ++ei) {
+                for (int threads = 1; threads <= (quick ? 1 : 2); ++threads) {
+                    if (threads == 2 && sizes[si] != 4096) continue;
+                    if (entries[ei] == PER_CALL && sizes[si] == BIG) continue;
+                    job j = {m, mixed, entries[ei], &big, sizes[si]};
+                    double r = measure(&j, pair, threads);
+                    char extra[64] = "";
+                    if (sizes[si] == BIG)
+                        snprintf(extra, sizeof extra, "  %.2f GB/s", r * 48.0 * 1e-9);
+                    printf("%-34s %-20s %9zu %7d %11.1f %7.1fx%s\n", name, entry_names[entries[ei]], sizes[si],
+                           threads, r * 1e-6, r / (base * threads), extra);
+                    fprintf(json, "%s    {\"material\": \"%s\", \"entry\": \"%s\", \"elements\": %zu, \"threads\": %d, "
+                                  "\"mevals_per_s\": %.3f, \"plain_c_mevals_per_s\": %.3f, \"gb_per_s\": %.3f}",
+                            first ? "" : ",\n", name, entry_names[entries[ei]], sizes[si], threads, r * 1e-6,
+                            base * 1e-6, r * 48.0 * 1e-9);
+                    first = 0;
+                }
+            }
+            printf("%-34s %-20s %9zu %7d %11.1f %7.1fx\n", name, "plain C (lecture)", sizes[si], 1, base * 1e-6, 1.0);
+        }
+    }
+    fprintf(json, "\n  ]\n}\n");
+    fclose(json);
+    free_batch(&big);
+    free_batch(&second);
+    printf("wrote %s\n", json_path);
+    return EXIT_SUCCESS;
+}
