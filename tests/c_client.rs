@@ -41,6 +41,8 @@ fn check_output(stdout: &str) {
         first("status_str"),
         "status_str invalid material|unknown status"
     );
+    let isa = cook_torrance::batch::kernel::active().name();
+    assert_eq!(first("isa"), format!("isa {isa}"));
 
     let gold = Material::preset("gold").unwrap();
     let plastic = Material::DEFAULT;
