@@ -152,3 +152,40 @@ fn exp_ln_and_ln_1p_are_accurate() {
         "subnormal"
     );
 }
+
+#[test]
+fn indexed_batches_with_random_sorted_and_large_ids_equal_single_evaluations() {
+    use cook_torrance::batch::eval_indexed;
+    let mats = materials();
+    let mut rng = Rng::new(7);
+    let count = 3 * 256 + 11;
+    let dir = |rng: &mut Rng| r::to_f32(rng.unit_vector());
+    let n: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
+    let l: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
+    let v: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
+    let random_few: Vec<u32> = (0..count).map(|_| rng.below(8) as u32).collect();
+    let sorted: Vec<u32> = (0..count).map(|i| (i * 8 / count) as u32).collect();
+    let random_many: Vec<u32> = (0..count)
+        .map(|_| rng.below(mats.len() + 3) as u32)
+        .collect();
+    for ids in [random_few, sorted, random_many] {
+        let mut out = vec![Vec3::splat(-1.0); count];
+        let result = eval_indexed(&mats, &ids, &n, &l, &v, &mut out);
+        let bad: Vec<usize> = (0..count)
+            .filter(|&i| ids[i] as usize >= mats.len())
+            .collect();
+        match result {
+            Ok(()) => assert!(bad.is_empty()),
+            Err(e) => assert_eq!(
+                (e.first, e.argument, e.count),
+                (bad[0], "material_ids", bad.len())
+            ),
+        }
+        for i in 0..count {
+            let want = mats
+                .get(ids[i] as usize)
+                .map_or(Vec3::ZERO, |m| model::eval(m, n[i], l[i], v[i]));
+            assert_eq!(out[i], want, "element {i}, id {}", ids[i]);
+        }
+    }
+}

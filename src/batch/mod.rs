@@ -246,6 +246,34 @@ pub fn eval_indexed(
     })
 }
 
+/// Ids below this are grouped by a counting sort; a chunk with a larger one is sorted.
+const BUCKETS: usize = 64;
+
+/// Writes `(id, index)` for every element of `ids` into `order`, grouped by id in increasing
+/// order: a counting sort when every id is below [`BUCKETS`] (the common case of a few
+/// materials), a comparison sort otherwise.
+fn group_by_id(ids: &[u32], order: &mut [(u32, u16)]) {
+    if ids.iter().all(|&id| (id as usize) < BUCKETS) {
+        let mut start = [0u16; BUCKETS + 1];
+        for &id in ids {
+            start[id as usize + 1] += 1;
+        }
+        for b in 0..BUCKETS {
+            start[b + 1] += start[b];
+        }
+        for (k, &id) in ids.iter().enumerate() {
+            let slot = &mut start[id as usize];
+            order[*slot as usize] = (id, k as u16);
+            *slot += 1;
+        }
+    } else {
+        for (k, &id) in ids.iter().enumerate() {
+            order[k] = (id, k as u16);
+        }
+        order.sort_unstable();
+    }
+}
+
 /// One chunk of [`eval_indexed`] with several ids: sorted by id, gathered, evaluated per id,
 /// scattered back. Returns the number of invalid elements.
 fn eval_mixed_chunk<'m>(
@@ -259,11 +287,8 @@ fn eval_mixed_chunk<'m>(
 ) -> usize {
     let len = ids.len();
     let mut order = [(0u32, 0u16); CHUNK];
-    for (k, &id) in ids.iter().enumerate() {
-        order[k] = (id, k as u16);
-    }
     let order = &mut order[..len];
-    order.sort_unstable();
+    group_by_id(ids, order);
     let mut scratch = [[Vec3::ZERO; CHUNK]; 4];
     let mut invalid = 0;
     let mut run_start = 0;

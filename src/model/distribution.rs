@@ -14,7 +14,7 @@
 //! the horizon, where `tan²θ` overflows.
 
 use super::material::Distribution;
-use super::math::{FRAC_1_SQRT_PI, erfc, exp, ln, ln_1p, sqr};
+use super::math::{FRAC_1_SQRT_PI, erfcx, exp, ln, ln_1p, sqr};
 use std::f32::consts::PI;
 
 /// `exp(−x)` for `x` beyond this is below `f32`'s smallest normal: Beckmann's `D` is then zero to
@@ -83,11 +83,12 @@ impl Distribution {
     }
 }
 
-/// Beckmann's exact `Λ = (exp(−a²)/(a√π) − erfc(a))/2`, `a = cos θ/(m sin θ)`.
+/// Beckmann's exact `Λ = (exp(−a²)/(a√π) − erfc(a))/2 = exp(−a²)(1/(a√π) − erfcx(a))/2`,
+/// `a = cos θ/(m sin θ)`, with one `exp` for both terms.
 #[inline(always)]
 fn beckmann_lambda(m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
     // At θ = 0, a = ∞ and both terms are exactly 0.
     let a = cos_theta / (m * sin2_theta.sqrt());
     // Λ >= 0; the difference of two nearly equal tails can round below.
-    0.5 * (exp(-a * a) * FRAC_1_SQRT_PI / a - erfc(a)).max(0.0)
+    0.5 * exp(-a * a) * (FRAC_1_SQRT_PI / a - erfcx(a)).max(0.0)
 }

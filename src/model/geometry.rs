@@ -51,30 +51,39 @@ impl Geometry {
     #[inline(always)]
     #[must_use]
     pub fn from_directions(n: Vec3, l: Vec3, v: Vec3, two_sided: bool) -> Self {
-        // Every finite f32 vector squares without overflow or underflow in f64.
-        let mut n = n.as_dvec3().normalize();
-        let (l, v) = (l.as_dvec3().normalize(), v.as_dvec3().normalize());
-        let mut cos_theta_o = n.dot(v);
-        if two_sided && cos_theta_o < 0.0 {
-            n = -n;
-            cos_theta_o = -cos_theta_o;
-        }
+        let (n, l, v) = (n.as_dvec3(), l.as_dvec3(), v.as_dvec3());
+        // Products of f32 values are exact in f64; every finite f32 vector squares without
+        // overflow or underflow there.
+        let n = if two_sided && n.dot(v) < 0.0 { -n } else { n };
+        let r_n = recip_sqrt(n.length_squared());
+        let l = l * recip_sqrt(l.length_squared());
+        let v = v * recip_sqrt(v.length_squared());
         let h = l + v;
-        let (cos_theta_m, cos_theta_d, sin2_theta_m) = if h.length_squared() > 0.0 {
-            let h = h.normalize();
-            (n.dot(h), v.dot(h), sin2_between(n, h))
-        } else {
-            // l = −v: no half vector.
-            (0.0, 0.0, 1.0)
-        };
+        let h_h = h.length_squared();
+        // l = −v has no half vector: |h| = 0.
+        let has_half = h_h > 0.0;
+        let r_h = recip_sqrt(h_h);
+        let (r_n2, r_nh) = (r_n * r_n, r_n * r_h);
         Self {
-            cos_theta_i: n.dot(l).clamp(-1.0, 1.0) as f32,
-            cos_theta_o: cos_theta_o.clamp(-1.0, 1.0) as f32,
-            cos_theta_m: cos_theta_m.clamp(-1.0, 1.0) as f32,
-            cos_theta_d: cos_theta_d.clamp(-1.0, 1.0) as f32,
-            sin2_theta_i: sin2_between(n, l) as f32,
-            sin2_theta_o: sin2_between(n, v) as f32,
-            sin2_theta_m: sin2_theta_m as f32,
+            cos_theta_i: (n.dot(l) * r_n).clamp(-1.0, 1.0) as f32,
+            cos_theta_o: (n.dot(v) * r_n).clamp(-1.0, 1.0) as f32,
+            cos_theta_m: if has_half {
+                (n.dot(h) * r_nh).clamp(-1.0, 1.0) as f32
+            } else {
+                0.0
+            },
+            cos_theta_d: if has_half {
+                (v.dot(h) * r_h).clamp(-1.0, 1.0) as f32
+            } else {
+                0.0
+            },
+            sin2_theta_i: sin2(n.cross(l), r_n2),
+            sin2_theta_o: sin2(n.cross(v), r_n2),
+            sin2_theta_m: if has_half {
+                sin2(n.cross(h), r_nh * r_nh)
+            } else {
+                1.0
+            },
         }
     }
 
@@ -90,9 +99,23 @@ impl Geometry {
     }
 }
 
-/// `sin²` of the angle between unit vectors, from the cross product: unlike `1 − cos²` it keeps
-/// its relative precision when the vectors are nearly parallel.
+/// `sin²` of the angle between two vectors from their cross product `x` and `1/(|a|²|b|²)`:
+/// unlike `1 − cos²` it keeps its relative precision when the vectors are nearly parallel.
 #[inline(always)]
-fn sin2_between(a: DVec3, b: DVec3) -> f64 {
-    a.cross(b).length_squared().min(1.0)
+fn sin2(x: DVec3, r2: f64) -> f32 {
+    (x.length_squared() * r2).min(1.0) as f32
+}
+
+/// `1/√x` for a normal `x > 0` to f64 precision without a division or square root in f64
+/// (which vectorize at a quarter of the speed of f32's): `x = m·4^j` with `m` in [1, 4), an f32
+/// estimate `1/√m`, one Newton step in f64 (relative error 1.5ε² ≈ 2e-14), times `2^−j`.
+/// Exponents come from the bits, so any magnitude an f32 vector can square to works.
+#[inline(always)]
+fn recip_sqrt(x: f64) -> f64 {
+    let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    let j = e >> 1;
+    let m = x * f64::from_bits(((1023 - 2 * j) as u64) << 52);
+    let r = f64::from(1.0 / (m as f32).sqrt());
+    let r = r * (1.5 - 0.5 * m * r * r);
+    r * f64::from_bits(((1023 - j) as u64) << 52)
 }

@@ -18,15 +18,16 @@ pub fn pow5(x: f32) -> f32 {
 /// `1/√π`.
 pub(crate) const FRAC_1_SQRT_PI: f32 = 0.564_189_6;
 
-/// The complementary error function `erfc(x) = 1 − erf(x)` for `x >= 0`.
+/// The scaled complementary error function `erfcx(x) = e^{x²} erfc(x)` for `x >= 0`, so that
+/// `erfc(x) = e^{−x²} erfcx(x)`.
 ///
-/// Chebyshev-fitted form `t·exp(−x² + P(t))` with `t = 1/(1 + x/2)` (Press et al., *Numerical
-/// Recipes*, §6.2, `erfcc`): relative error below 1.2e-7 for every `x >= 0`, so `erfc` keeps its
-/// relative accuracy far into the tail where `1 − erf(x)` would cancel to zero. One `exp`, no
-/// branches: it vectorizes.
+/// Chebyshev-fitted form `erfc(x) = t·exp(−x² + P(t))` with `t = 1/(1 + x/2)` (Press et al.,
+/// *Numerical Recipes*, §6.2, `erfcc`): relative error below 1.2e-7 for every `x >= 0`, so it
+/// keeps its relative accuracy far into the tail where `1 − erf(x)` would cancel to zero. One
+/// `exp`, no branches: it vectorizes; a caller that needs `e^{−x²}` anyway shares it.
 #[inline(always)]
 #[must_use]
-pub fn erfc(x: f32) -> f32 {
+pub fn erfcx(x: f32) -> f32 {
     let t = 1.0 / (1.0 + 0.5 * x);
     let p = -1.265_512_2
         + t * (1.000_023_7
@@ -36,7 +37,7 @@ pub fn erfc(x: f32) -> f32 {
                         + t * (0.278_868_07
                             + t * (-1.135_204
                                 + t * (1.488_515_9 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    t * exp(-x * x + p)
+    t * exp(p)
 }
 
 /// Below this `exp` returns 0: `e^−69 ≈ 1e-30`, and smaller results would bring subnormal
