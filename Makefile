@@ -90,7 +90,7 @@ embree:
 	fi
 
 demo: build embree
-	$(MAKE) -C c_examples O=$(CURDIR)/target/c_examples \
+	$(MAKE) -B -C c_examples O=$(CURDIR)/target/c_examples \
 	    CT_CFLAGS=-I$(CURDIR)/include \
 	    CT_LIBS="$(CURDIR)/target/release/libcook_torrance.a $(STATIC_LIBS)" \
 	    $(CURDIR)/target/c_examples/embree_demo

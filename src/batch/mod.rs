@@ -125,13 +125,33 @@ fn report(
     })
 }
 
-/// Runs the kernel for `m` on the active instruction set.
+/// Elements the kernels take at a time, at most (vector width × unrolling): a shorter tail is
+/// padded to this, since a loop's scalar remainder costs as much as a whole vector pass.
+const PAD: usize = 32;
+
+/// Runs the kernel for `m` on the active instruction set; returns the number of invalid
+/// elements.
 #[inline]
 fn run_kernel(m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3], out: &mut [Vec3]) -> usize {
     let kernel = kernel::select(kernel::active(), m);
-    // SAFETY: `active` only chooses instruction sets this CPU supports; the slices have one
-    // length (checked by the callers).
-    unsafe { kernel(m, n, l, v, out) }
+    let body = out.len() / PAD * PAD;
+    let (out_body, out_tail) = out.split_at_mut(body);
+    // SAFETY: `active` only chooses instruction sets this CPU supports; every slice passed has
+    // the length of its `out` (the callers check that n, l, v and out agree).
+    let mut invalid = unsafe { kernel(m, &n[..body], &l[..body], &v[..body], out_body) };
+    let tail = out_tail.len();
+    if tail > 0 {
+        // Pad with a valid element (normal incidence), whose results are dropped.
+        let mut scratch = [[Vec3::Z; PAD]; 4];
+        let [sn, sl, sv, so] = &mut scratch;
+        sn[..tail].copy_from_slice(&n[body..]);
+        sl[..tail].copy_from_slice(&l[body..]);
+        sv[..tail].copy_from_slice(&v[body..]);
+        // SAFETY: as above; the four scratch arrays have one length.
+        invalid += unsafe { kernel(m, sn, sl, sv, so) };
+        out_tail.copy_from_slice(&so[..tail]);
+    }
+    invalid
 }
 
 /// Elements handled at a time by the SoA and indexed batches (their scratch lives on the stack).
