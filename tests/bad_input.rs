@@ -3,6 +3,8 @@
 
 mod support;
 
+use support::soa;
+
 use cook_torrance::ffi::*;
 use cook_torrance::model::{self, Material};
 use cook_torrance_status as S;
@@ -447,28 +449,19 @@ fn invalid_batch_elements_are_zero_and_the_others_still_right() {
     );
     check_bad(&out, &[1, 2, 5, 7]);
 
-    let split = |w: &[cook_torrance_vec3]| -> [Vec<f32>; 3] {
-        [
-            w.iter().map(|p| p.x).collect(),
-            w.iter().map(|p| p.y).collect(),
-            w.iter().map(|p| p.z).collect(),
-        ]
-    };
-    let (ns, ls, vs) = (split(&n), split(&l), split(&v));
-    let soa = |a: &[Vec<f32>; 3]| cook_torrance_vec3_soa {
-        x: a[0].as_ptr(),
-        y: a[1].as_ptr(),
-        z: a[2].as_ptr(),
-    };
+    let (ns, ls, vs) = (soa::split(&n), soa::split(&l), soa::split(&v));
     let mut o = [vec![-7.0f32; count], vec![-7.0; count], vec![-7.0; count]];
-    let [r, g, b] = &mut o;
-    let out = cook_torrance_rgb_soa {
-        r: r.as_mut_ptr(),
-        g: g.as_mut_ptr(),
-        b: b.as_mut_ptr(),
+    let out = soa::outputs(&mut o);
+    let status = unsafe {
+        cook_torrance_eval_batch_soa(
+            &m,
+            soa::view(&ns),
+            soa::view(&ls),
+            soa::view(&vs),
+            out,
+            count,
+        )
     };
-    let status =
-        unsafe { cook_torrance_eval_batch_soa(&m, soa(&ns), soa(&ls), soa(&vs), out, count) };
     expect(
         status,
         S::InvalidArgument,

@@ -243,19 +243,11 @@ fn configurations(seed: u64, count: usize) -> Vec<(Vec3, Vec3, Vec3)> {
 }
 
 fn every_material() -> Vec<Material> {
+    use support::combinations::{DISTRIBUTIONS, FRESNELS, MASKINGS};
     let mut out = Vec::new();
-    for distribution in [
-        Distribution::Beckmann,
-        Distribution::Ggx,
-        Distribution::BlinnPhong,
-    ] {
-        for masking in [Masking::VCavity, Masking::Smith] {
-            for fresnel in [
-                Fresnel::Dielectric,
-                Fresnel::Conductor,
-                Fresnel::Schlick,
-                Fresnel::One,
-            ] {
+    for distribution in DISTRIBUTIONS {
+        for masking in MASKINGS {
+            for fresnel in FRESNELS {
                 for (roughness, weight2) in [(0.1, 0.0), (0.4, 0.0), (0.2, 0.4)] {
                     out.push(Material {
                         distribution,

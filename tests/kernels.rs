@@ -7,48 +7,32 @@ mod support;
 
 use cook_torrance::batch::kernel::{self, Isa};
 use cook_torrance::model::math::{EXP_FLUSH, exp, ln, ln_1p};
-use cook_torrance::model::{self, Distribution, Flags, Form, Fresnel, Masking, Material};
+use cook_torrance::model::{self, Flags, Material};
 use glam::Vec3;
 use support::reference as r;
 use support::rng::Rng;
 
 fn materials() -> Vec<Material> {
-    let mut out = Vec::new();
-    for form in [Form::Physical, Form::Tog1982, Form::Lecture] {
-        for distribution in [
-            Distribution::Beckmann,
-            Distribution::Ggx,
-            Distribution::BlinnPhong,
-        ] {
-            for masking in [Masking::VCavity, Masking::Smith] {
-                for fresnel in [
-                    Fresnel::Dielectric,
-                    Fresnel::Conductor,
-                    Fresnel::Schlick,
-                    Fresnel::One,
-                ] {
-                    out.push(Material {
-                        form,
-                        distribution,
-                        masking,
-                        fresnel,
-                        flags: if out.len() % 3 == 0 {
-                            Flags::TWO_SIDED
-                        } else {
-                            Flags::NONE
-                        },
-                        roughness: 0.05 + 0.01 * (out.len() % 40) as f32,
-                        roughness2: 0.6,
-                        weight2: if out.len() % 2 == 0 { 0.0 } else { 0.3 },
-                        eta: Vec3::new(0.2, 1.5, 2.4),
-                        k: Vec3::new(3.0, 0.0, 1.0),
-                        ..Material::DEFAULT
-                    });
-                }
-            }
-        }
-    }
-    out
+    support::combinations::all()
+        .enumerate()
+        .map(|(k, (form, distribution, masking, fresnel))| Material {
+            form,
+            distribution,
+            masking,
+            fresnel,
+            flags: if k % 3 == 0 {
+                Flags::TWO_SIDED
+            } else {
+                Flags::NONE
+            },
+            roughness: 0.05 + 0.01 * (k % 40) as f32,
+            roughness2: 0.6,
+            weight2: if k % 2 == 0 { 0.0 } else { 0.3 },
+            eta: Vec3::new(0.2, 1.5, 2.4),
+            k: Vec3::new(3.0, 0.0, 1.0),
+            ..Material::DEFAULT
+        })
+        .collect()
 }
 
 #[test]

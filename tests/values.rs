@@ -10,25 +10,12 @@ use glam::Vec3;
 use support::reference::{self as r, V};
 use support::relative_error;
 use support::rng::Rng;
+use support::soa;
 
 const TOLERANCE: f64 = 1e-5;
 /// Values below this fraction of the lobe's peak are compared against it, not against
 /// themselves (they are "vanishingly small").
 const PEAK_FRACTION: f64 = 1e-6;
-
-const FORMS: [Form; 3] = [Form::Physical, Form::Tog1982, Form::Lecture];
-const DISTRIBUTIONS: [Distribution; 3] = [
-    Distribution::Beckmann,
-    Distribution::Ggx,
-    Distribution::BlinnPhong,
-];
-const MASKINGS: [Masking; 2] = [Masking::VCavity, Masking::Smith];
-const FRESNELS: [Fresnel; 4] = [
-    Fresnel::Dielectric,
-    Fresnel::Conductor,
-    Fresnel::Schlick,
-    Fresnel::One,
-];
 
 /// A random material of the given kind with parameters in the range renderers use.
 fn random_material(rng: &mut Rng, form: Form, d: Distribution, g: Masking, f: Fresnel) -> Material {
@@ -105,16 +92,10 @@ struct Case {
 fn cases(seed: u64, per_combination: usize) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     let mut out = Vec::new();
-    for form in FORMS {
-        for d in DISTRIBUTIONS {
-            for g in MASKINGS {
-                for f in FRESNELS {
-                    for _ in 0..per_combination {
-                        let m = random_material(&mut rng, form, d, g, f);
-                        out.push(case(&mut rng, m));
-                    }
-                }
-            }
+    for (form, d, g, f) in support::combinations::all() {
+        for _ in 0..per_combination {
+            let m = random_material(&mut rng, form, d, g, f);
+            out.push(case(&mut rng, m));
         }
     }
     out
@@ -303,27 +284,18 @@ fn batch_entry_points_equal_single_evaluations() {
             vec![0.0f32; count],
             vec![0.0f32; count],
         ];
-        let split = |w: &[cook_torrance_vec3]| -> [Vec<f32>; 3] {
-            [
-                w.iter().map(|p| p.x).collect(),
-                w.iter().map(|p| p.y).collect(),
-                w.iter().map(|p| p.z).collect(),
-            ]
+        let (ns, ls, vs) = (soa::split(&n), soa::split(&l), soa::split(&v));
+        let out = soa::outputs(&mut soa_out);
+        let s = unsafe {
+            cook_torrance_eval_batch_soa(
+                m,
+                soa::view(&ns),
+                soa::view(&ls),
+                soa::view(&vs),
+                out,
+                count,
+            )
         };
-        let (ns, ls, vs) = (split(&n), split(&l), split(&v));
-        let soa = |a: &[Vec<f32>; 3]| cook_torrance_vec3_soa {
-            x: a[0].as_ptr(),
-            y: a[1].as_ptr(),
-            z: a[2].as_ptr(),
-        };
-        let [r_, g_, b_] = &mut soa_out;
-        let out = cook_torrance_rgb_soa {
-            r: r_.as_mut_ptr(),
-            g: g_.as_mut_ptr(),
-            b: b_.as_mut_ptr(),
-        };
-        let s =
-            unsafe { cook_torrance_eval_batch_soa(m, soa(&ns), soa(&ls), soa(&vs), out, count) };
         assert_eq!(s, cook_torrance_status::Ok);
         let mut one = cook_torrance_rgb::default();
         for j in 0..count {

@@ -133,45 +133,39 @@ fn by_isa<const FORM: u32, const D: u32, const G: u32, const F: u32>(isa: Isa) -
     }
 }
 
-/// # Safety
-/// None beyond the kernel contract (equal lengths); `unsafe` only to share [`Kernel`]'s type.
-unsafe fn portable<const FORM: u32, const D: u32, const G: u32, const F: u32>(
-    m: &Material,
-    n: &[Vec3],
-    l: &[Vec3],
-    v: &[Vec3],
-    out: &mut [Vec3],
-) -> usize {
-    run::<FORM, D, G, F>(m, n, l, v, out)
+/// Defines a kernel entry point that compiles [`run`] for a set of target features.
+macro_rules! kernel_for {
+    ($(#[$attr:meta])* $name:ident, $safety:literal) => {
+        #[doc = concat!("# Safety\n", $safety)]
+        $(#[$attr])*
+        unsafe fn $name<const FORM: u32, const D: u32, const G: u32, const F: u32>(
+            m: &Material,
+            n: &[Vec3],
+            l: &[Vec3],
+            v: &[Vec3],
+            out: &mut [Vec3],
+        ) -> usize {
+            run::<FORM, D, G, F>(m, n, l, v, out)
+        }
+    };
 }
 
-/// # Safety
-/// The CPU supports AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn avx2<const FORM: u32, const D: u32, const G: u32, const F: u32>(
-    m: &Material,
-    n: &[Vec3],
-    l: &[Vec3],
-    v: &[Vec3],
-    out: &mut [Vec3],
-) -> usize {
-    run::<FORM, D, G, F>(m, n, l, v, out)
-}
-
-/// # Safety
-/// The CPU supports AVX-512 F, VL, DQ and BW, AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
-unsafe fn avx512<const FORM: u32, const D: u32, const G: u32, const F: u32>(
-    m: &Material,
-    n: &[Vec3],
-    l: &[Vec3],
-    v: &[Vec3],
-    out: &mut [Vec3],
-) -> usize {
-    run::<FORM, D, G, F>(m, n, l, v, out)
-}
+kernel_for!(
+    portable,
+    "None beyond [`Kernel`]'s contract; `unsafe` only to share its type."
+);
+kernel_for!(
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    avx2,
+    "The CPU supports AVX2 and FMA."
+);
+kernel_for!(
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+    avx512,
+    "The CPU supports AVX-512 F, VL, DQ and BW, AVX2 and FMA."
+);
 
 /// The loop itself, inlined into each of the three compilations.
 #[inline(always)]

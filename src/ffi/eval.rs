@@ -146,17 +146,34 @@ pub unsafe extern "C" fn cook_torrance_eval_batch(
         ];
         ensure_disjoint(&[span(out, count, "out")?], &inputs)?;
         // SAFETY: every span was checked (non-NULL, aligned, in range) and `out` is disjoint
-        // from the inputs; cook_torrance_vec3 and cook_torrance_rgb have Vec3's layout.
-        let (n, l, v, out) = unsafe {
-            (
-                slice(n.cast::<Vec3>(), count),
-                slice(l.cast::<Vec3>(), count),
-                slice(v.cast::<Vec3>(), count),
-                slice_mut(out.cast::<Vec3>(), count),
-            )
-        };
+        // from the inputs.
+        let (n, l, v, out) = unsafe { aos_slices(n, l, v, out, count) };
         batch::eval_aos(m, n, l, v, out).map_err(Failure::Elements)
     })
+}
+
+/// The per-element arrays of an AoS batch as slices of the model's vectors
+/// (`cook_torrance_vec3` and `cook_torrance_rgb` have the layout of `Vec3`).
+///
+/// # Safety
+/// `span` checked each array for `count` elements, `out` is disjoint from the others, and the
+/// caller of the exported function promises readable (for `out`, writable) memory.
+unsafe fn aos_slices<'a>(
+    n: *const cook_torrance_vec3,
+    l: *const cook_torrance_vec3,
+    v: *const cook_torrance_vec3,
+    out: *mut cook_torrance_rgb,
+    count: usize,
+) -> (&'a [Vec3], &'a [Vec3], &'a [Vec3], &'a mut [Vec3]) {
+    // SAFETY: as promised by the caller.
+    unsafe {
+        (
+            slice(n.cast::<Vec3>(), count),
+            slice(l.cast::<Vec3>(), count),
+            slice(v.cast::<Vec3>(), count),
+            slice_mut(out.cast::<Vec3>(), count),
+        )
+    }
 }
 
 /// The spans of the three coordinate arrays of `soa`.
@@ -288,15 +305,8 @@ pub unsafe extern "C" fn cook_torrance_eval_batch_indexed(
         // `cook_torrance_material` (see `boundary::material`).
         let materials = unsafe { slice(raw_materials.as_ptr().cast::<Material>(), material_count) };
         // SAFETY: every span was checked and `out` is disjoint from all inputs.
-        let (ids, n, l, v, out) = unsafe {
-            (
-                slice(material_ids, count),
-                slice(n.cast::<Vec3>(), count),
-                slice(l.cast::<Vec3>(), count),
-                slice(v.cast::<Vec3>(), count),
-                slice_mut(out.cast::<Vec3>(), count),
-            )
-        };
+        let (ids, (n, l, v, out)) =
+            unsafe { (slice(material_ids, count), aos_slices(n, l, v, out, count)) };
         batch::eval_indexed(materials, ids, n, l, v, out).map_err(Failure::Elements)
     })
 }

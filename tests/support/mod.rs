@@ -4,8 +4,10 @@
 #![allow(dead_code)]
 
 pub mod c;
+pub mod combinations;
 pub mod reference;
 pub mod rng;
+pub mod soa;
 
 /// `|a − b| / max(|b|, floor)`: relative error of `a` against the reference `b`, with errors
 /// on values below `floor` measured against `floor`.
