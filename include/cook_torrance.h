@@ -374,6 +374,28 @@ typedef struct cook_torrance_rgb_soa {
 } cook_torrance_rgb_soa;
 
 /**
+ * One importance sample (32 bytes): see `cook_torrance_sample`.
+ */
+typedef struct cook_torrance_sample_result {
+    /**
+     * The sampled direction towards the light, unit length (the normal when the sample failed).
+     */
+    struct cook_torrance_vec3 l;
+    /**
+     * `eval(l) / pdf`; (0, 0, 0) when the sample failed.
+     */
+    struct cook_torrance_rgb weight;
+    /**
+     * The solid-angle density of `l`; 0 when the sample failed.
+     */
+    float pdf;
+    /**
+     * `COOK_TORRANCE_LOBE_DIFFUSE` or `COOK_TORRANCE_LOBE_SPECULAR`.
+     */
+    uint32_t lobe;
+} cook_torrance_sample_result;
+
+/**
  * Every path, slowest first.
  */
 #define Isa_ALL { Isa_Portable, Isa_Avx2, Isa_Avx512, }
@@ -581,6 +603,72 @@ cook_torrance_status cook_torrance_eval_batch_indexed(const struct cook_torrance
                                                       const struct cook_torrance_vec3 *v,
                                                       struct cook_torrance_rgb *out,
                                                       size_t count);
+
+/**
+ * Samples a light direction for material `*m`, normal `n` and view direction `v` (any frame,
+ * any lengths) with the numbers `u0` (which lobe), `u1`, `u2` (the direction), each in [0, 1],
+ * and writes it to `*out`.
+ *
+ * Lobes and strategies: the diffuse lobe is chosen with probability `Y(kd)/(Y(kd) +
+ * Y(ks·F(n·v)))` (luminances; 1 when both are 0) and sampled cosine-weighted; a specular lobe
+ * (of two, by `weight2`) samples the visible normals for Smith masking with Beckmann (Jakob
+ * 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. `out->pdf` is the exact density of
+ * `out->l` over solid angle, lobe choices included (as `cook_torrance_pdf` gives it), and
+ * `out->weight = eval(l)/pdf`. A sample below the surface, or a `v` below it, is a failed
+ * sample (`pdf` 0, `weight` 0, `l` the normal): not an error.
+ *
+ * Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, or a `u` outside
+ * [0, 1] (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+ * `cook_torrance_sample_result`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_sample(const struct cook_torrance_material *m,
+                                          struct cook_torrance_vec3 n,
+                                          struct cook_torrance_vec3 v,
+                                          float u0,
+                                          float u1,
+                                          float u2,
+                                          struct cook_torrance_sample_result *out);
+
+/**
+ * Writes to `*out` the solid-angle density with which `cook_torrance_sample` returns `l` for
+ * material `*m`, normal `n` and view direction `v`; 0 below the surface. It integrates to the
+ * probability of a valid sample, which can be below 1.
+ *
+ * Errors: NULL `m` or `out`; invalid material; zero or non-finite `n`, `l` or `v`.
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable float.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_pdf(const struct cook_torrance_material *m,
+                                       struct cook_torrance_vec3 n,
+                                       struct cook_torrance_vec3 l,
+                                       struct cook_torrance_vec3 v,
+                                       float *out);
+
+/**
+ * `cook_torrance_sample` for `count` elements: `out[i]` samples `n[i]`, `v[i]` with the numbers
+ * `u[3i]`, `u[3i+1]`, `u[3i+2]`. An invalid element (zero or non-finite vector, number outside
+ * [0, 1]) gets a failed sample (all zero) while the others are sampled, and the call returns
+ * `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` with the first bad index in the last error. A NULL or
+ * misaligned pointer, an invalid material, or an `out` overlapping an input writes nothing.
+ * `count == 0` succeeds at once.
+ *
+ * # Safety
+ * `n`, `v` and `out` are NULL or hold `count` elements, `u` is NULL or holds `3 * count`
+ * floats; readable (`out` writable), and not written by another thread during the call.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_sample_batch(const struct cook_torrance_material *m,
+                                                const struct cook_torrance_vec3 *n,
+                                                const struct cook_torrance_vec3 *v,
+                                                const float *u,
+                                                struct cook_torrance_sample_result *out,
+                                                size_t count);
 
 /**
  * Writes a `width × height` picture of linear RGB triples `rgb` (row-major, top row first,

@@ -11,9 +11,9 @@ use std::mem::{align_of, offset_of, size_of};
 use std::process::Command;
 use support::c::{self, Link};
 
-/// Every function of `shared/API.md` this library provides (the sampling functions are a
-/// later issue), and the additions: `cook_torrance_fresnel`, `cook_torrance_isa_name`.
-const CONTRACT_FUNCTIONS: [&str; 15] = [
+/// Every function of `shared/API.md`, and the additions: `cook_torrance_fresnel`,
+/// `cook_torrance_isa_name`.
+const CONTRACT_FUNCTIONS: [&str; 18] = [
     "cook_torrance_abi_version",
     "cook_torrance_version_string",
     "cook_torrance_status_str",
@@ -27,6 +27,9 @@ const CONTRACT_FUNCTIONS: [&str; 15] = [
     "cook_torrance_eval_batch_soa",
     "cook_torrance_eval_batch_indexed",
     "cook_torrance_image_write",
+    "cook_torrance_sample",
+    "cook_torrance_pdf",
+    "cook_torrance_sample_batch",
     "cook_torrance_fresnel",
     "cook_torrance_isa_name",
 ];
@@ -92,6 +95,7 @@ fn layouts_agree_with_the_c_compiler_and_the_contract() {
     );
     rust_layout!(rust, cook_torrance_vec3_soa, [x, y, z]);
     rust_layout!(rust, cook_torrance_rgb_soa, [r, g, b]);
+    rust_layout!(rust, cook_torrance_sample_result, [l, weight, pdf, lobe]);
     let c = c_layout();
     assert_eq!(c.len(), rust.len(), "the C program reports every item");
     for (key, value) in &rust {
@@ -109,6 +113,7 @@ fn layouts_agree_with_the_c_compiler_and_the_contract() {
         ("cook_torrance_rgb", 12),
         ("cook_torrance_material", 80),
         ("cook_torrance_terms", 60),
+        ("cook_torrance_sample_result", 32),
     ];
     for (name, size) in sizes {
         assert_eq!(c[&format!("sizeof {name}")], size, "{name}");

@@ -81,6 +81,17 @@ fn check_output(stdout: &str) {
         first("error_null"),
         "error_null cook_torrance_eval: m is NULL"
     );
+    let s = model::sample(&gold, n, v, [0.5, 0.25, 0.75]);
+    let sample = numbers(first("sample"));
+    assert_eq!(sample[..4], [s.l.x, s.l.y, s.l.z, s.pdf]);
+    assert!(
+        (sample[4] - s.pdf).abs() <= 1e-4 * s.pdf,
+        "pdf of the sample"
+    );
+    assert_eq!(sample[5], s.lobe as u32 as f32);
+    let b0 = model::sample(&gold, n, v, [0.5, 0.25, 0.75]).pdf;
+    let b1 = model::sample(&gold, n, v, [0.9, 0.1, 0.2]).pdf;
+    assert_eq!(numbers(first("sample_batch")), vec![b0, b1]);
     let f0 = gold
         .eta
         .to_array()

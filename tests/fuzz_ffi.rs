@@ -127,6 +127,25 @@ proptest! {
     }
 
     #[test]
+    fn sampling_never_misbehaves(m in material(), n in vec3(), v in vec3(), l in vec3(), u in (field(), field(), field())) {
+        let mut out = cook_torrance_sample_result::default();
+        let status = unsafe { cook_torrance_sample(&m, n, v, u.0, u.1, u.2, &mut out) };
+        prop_assert!(KNOWN.contains(&status));
+        if status == cook_torrance_status::Ok {
+            prop_assert!(out.pdf.is_finite() && out.pdf >= 0.0, "{out:?}");
+            prop_assert!(sane(out.weight), "{out:?}");
+            // A failed sample has no weight.
+            prop_assert!(out.pdf > 0.0 || out.weight == cook_torrance_rgb::default(), "{out:?}");
+        }
+        let mut p = 0.0f32;
+        let status = unsafe { cook_torrance_pdf(&m, n, l, v, &mut p) };
+        prop_assert!(KNOWN.contains(&status));
+        if status == cook_torrance_status::Ok {
+            prop_assert!(p.is_finite() && p >= 0.0, "{p}");
+        }
+    }
+
+    #[test]
     fn batches_never_misbehave(m in material(), dirs in prop::collection::vec((vec3(), vec3(), vec3()), 1..12)) {
         let n: Vec<_> = dirs.iter().map(|d| d.0).collect();
         let l: Vec<_> = dirs.iter().map(|d| d.1).collect();

@@ -16,7 +16,8 @@ use std::fmt;
 pub struct InvalidElements {
     /// Index of the first invalid element.
     pub first: usize,
-    /// Which input made it invalid: `"n"`, `"l"`, `"v"` or `"material_ids"`.
+    /// Which input made it invalid: `"n"`, `"l"`, `"v"`, `"material_ids"` (or `"u"` for a
+    /// sample batch).
     pub argument: &'static str,
     /// How many elements were invalid (and set to zero).
     pub count: usize,
@@ -24,20 +25,20 @@ pub struct InvalidElements {
 
 impl fmt::Display for InvalidElements {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let why = if self.argument == "material_ids" {
-            "is not below the material count"
-        } else {
-            "is zero or not finite"
-        };
-        write!(
-            f,
-            "element {}: {}[{}] {why} ({} invalid element{} set to 0)",
-            self.first,
-            self.argument,
-            self.first,
-            self.count,
-            if self.count == 1 { "" } else { "s" }
-        )
+        let i = self.first;
+        write!(f, "element {i}: ")?;
+        match self.argument {
+            "material_ids" => write!(f, "material_ids[{i}] is not below the material count")?,
+            "u" => write!(
+                f,
+                "u[{}..={}] has a number outside [0, 1]",
+                3 * i,
+                3 * i + 2
+            )?,
+            argument => write!(f, "{argument}[{i}] is zero or not finite")?,
+        }
+        let plural = if self.count == 1 { "" } else { "s" };
+        write!(f, " ({} invalid element{plural} set to 0)", self.count)
     }
 }
 

@@ -185,6 +185,32 @@ pub struct cook_torrance_rgb_soa {
     pub b: *mut c_float,
 }
 
+/// One importance sample (32 bytes): see `cook_torrance_sample`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct cook_torrance_sample_result {
+    /// The sampled direction towards the light, unit length (the normal when the sample failed).
+    pub l: cook_torrance_vec3,
+    /// `eval(l) / pdf`; (0, 0, 0) when the sample failed.
+    pub weight: cook_torrance_rgb,
+    /// The solid-angle density of `l`; 0 when the sample failed.
+    pub pdf: c_float,
+    /// `COOK_TORRANCE_LOBE_DIFFUSE` or `COOK_TORRANCE_LOBE_SPECULAR`.
+    pub lobe: u32,
+}
+
+impl From<crate::model::Sample> for cook_torrance_sample_result {
+    #[inline]
+    fn from(s: crate::model::Sample) -> Self {
+        cook_torrance_sample_result {
+            l: s.l.into(),
+            weight: s.weight.into(),
+            pdf: s.pdf,
+            lobe: s.lobe as u32,
+        }
+    }
+}
+
 // The FFI structs are seen as the model's types through pointer casts (after validation): the
 // layouts must agree field for field.
 macro_rules! assert_same_layout {
@@ -218,6 +244,7 @@ assert_same_layout!(
 );
 const _: () = assert!(size_of::<cook_torrance_material>() == 80);
 const _: () = assert!(size_of::<cook_torrance_terms>() == 60);
+const _: () = assert!(size_of::<cook_torrance_sample_result>() == 32);
 
 impl From<cook_torrance_vec3> for Vec3 {
     #[inline]

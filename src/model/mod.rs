@@ -12,8 +12,10 @@ pub mod masking;
 pub mod material;
 pub mod math;
 pub mod presets;
+pub mod sample;
 
 pub use eval::{Terms, eval, eval_geometry, eval_terms};
 pub use geometry::{Geometry, is_valid_direction};
 pub use material::{Distribution, Flags, Form, Fresnel, Masking, Material, MaterialError};
 pub use presets::{PRESETS, Preset};
+pub use sample::{Lobe, Sample, pdf, sample};

@@ -92,6 +92,16 @@ int main(void) {
     CHECK(cook_torrance_eval_batch(NULL, NULL, NULL, NULL, NULL, 0), COOK_TORRANCE_STATUS_OK);
 
     CHECK(cook_torrance_material_preset("gold", &gold), COOK_TORRANCE_STATUS_OK);
+    {
+        cook_torrance_sample_result sr, srs[2];
+        float pdf, us[6] = {0.5f, 0.25f, 0.75f, 0.9f, 0.1f, 0.2f};
+        CHECK(cook_torrance_sample(&gold, n, v, 0.5f, 0.25f, 0.75f, &sr), COOK_TORRANCE_STATUS_OK);
+        CHECK(cook_torrance_pdf(&gold, n, sr.l, v, &pdf), COOK_TORRANCE_STATUS_OK);
+        printf("sample %.9g %.9g %.9g %.9g %.9g %u\n", sr.l.x, sr.l.y, sr.l.z, sr.pdf, pdf, sr.lobe);
+        CHECK(cook_torrance_sample_batch(&gold, ns, vs, us, srs, 2), COOK_TORRANCE_STATUS_OK);
+        printf("sample_batch %.9g %.9g\n", srs[0].pdf, srs[1].pdf);
+        CHECK(cook_torrance_sample(&gold, n, v, 1.5f, 0.25f, 0.75f, &sr), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
+    }
     CHECK(cook_torrance_fresnel(&gold, 1.0f, &one), COOK_TORRANCE_STATUS_OK);
     print_rgb("fresnel_gold_normal", one);
     CHECK(cook_torrance_fresnel(&gold, 1.5f, &one), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);

@@ -32,5 +32,8 @@ int main(void) {
     FIELD(cook_torrance_vec3_soa, x); FIELD(cook_torrance_vec3_soa, y); FIELD(cook_torrance_vec3_soa, z);
     SIZE(cook_torrance_rgb_soa);
     FIELD(cook_torrance_rgb_soa, r); FIELD(cook_torrance_rgb_soa, g); FIELD(cook_torrance_rgb_soa, b);
+    SIZE(cook_torrance_sample_result);
+    FIELD(cook_torrance_sample_result, l); FIELD(cook_torrance_sample_result, weight);
+    FIELD(cook_torrance_sample_result, pdf); FIELD(cook_torrance_sample_result, lobe);
     return 0;
 }

@@ -1,0 +1,166 @@
+//! Importance sampling and its density.
+
+use super::boundary::{
+    Span, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span, try_out, try_ref,
+};
+use super::error::{Failure, Place};
+use super::types::{
+    cook_torrance_material, cook_torrance_sample_result, cook_torrance_status, cook_torrance_vec3,
+};
+use crate::batch::InvalidElements;
+use crate::model::{self, is_valid_direction};
+use glam::Vec3;
+use std::os::raw::c_float;
+
+/// `Failure::Direction` for the first invalid vector of `vectors`.
+fn check_directions(vectors: &[(&'static str, cook_torrance_vec3)]) -> Result<(), Failure> {
+    match vectors
+        .iter()
+        .find(|(_, w)| !is_valid_direction(Vec3::from(*w)))
+    {
+        Some((name, _)) => Err(Failure::Direction(name)),
+        None => Ok(()),
+    }
+}
+
+/// Whether every number of `u` is in [0, 1].
+fn unit_numbers(u: &[f32]) -> bool {
+    u.iter().all(|x| (0.0..=1.0).contains(x))
+}
+
+/// Samples a light direction for material `*m`, normal `n` and view direction `v` (any frame,
+/// any lengths) with the numbers `u0` (which lobe), `u1`, `u2` (the direction), each in [0, 1],
+/// and writes it to `*out`.
+///
+/// Lobes and strategies: the diffuse lobe is chosen with probability `Y(kd)/(Y(kd) +
+/// Y(ks·F(n·v)))` (luminances; 1 when both are 0) and sampled cosine-weighted; a specular lobe
+/// (of two, by `weight2`) samples the visible normals for Smith masking with Beckmann (Jakob
+/// 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. `out->pdf` is the exact density of
+/// `out->l` over solid angle, lobe choices included (as `cook_torrance_pdf` gives it), and
+/// `out->weight = eval(l)/pdf`. A sample below the surface, or a `v` below it, is a failed
+/// sample (`pdf` 0, `weight` 0, `l` the normal): not an error.
+///
+/// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, or a `u` outside
+/// [0, 1] (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_sample_result`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_sample(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    u0: c_float,
+    u1: c_float,
+    u2: c_float,
+    out: *mut cook_torrance_sample_result,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_sample", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        check_directions(&[("n", n), ("v", v)])?;
+        if !unit_numbers(&[u0, u1, u2]) {
+            return Err(Failure::Argument("u0, u1, u2", "must each be in [0, 1]"));
+        }
+        let s = model::sample(m, n.into(), v.into(), [u0, u1, u2]);
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(s.into()) };
+        Ok(())
+    })
+}
+
+/// Writes to `*out` the solid-angle density with which `cook_torrance_sample` returns `l` for
+/// material `*m`, normal `n` and view direction `v`; 0 below the surface. It integrates to the
+/// probability of a valid sample, which can be below 1.
+///
+/// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n`, `l` or `v`.
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable float.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_pdf(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    out: *mut c_float,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_pdf", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        check_directions(&[("n", n), ("l", l), ("v", v)])?;
+        let p = model::pdf(m, n.into(), l.into(), v.into());
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(p) };
+        Ok(())
+    })
+}
+
+/// `cook_torrance_sample` for `count` elements: `out[i]` samples `n[i]`, `v[i]` with the numbers
+/// `u[3i]`, `u[3i+1]`, `u[3i+2]`. An invalid element (zero or non-finite vector, number outside
+/// [0, 1]) gets a failed sample (all zero) while the others are sampled, and the call returns
+/// `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` with the first bad index in the last error. A NULL or
+/// misaligned pointer, an invalid material, or an `out` overlapping an input writes nothing.
+/// `count == 0` succeeds at once.
+///
+/// # Safety
+/// `n`, `v` and `out` are NULL or hold `count` elements, `u` is NULL or holds `3 * count`
+/// floats; readable (`out` writable), and not written by another thread during the call.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_sample_batch(
+    m: *const cook_torrance_material,
+    n: *const cook_torrance_vec3,
+    v: *const cook_torrance_vec3,
+    u: *const c_float,
+    out: *mut cook_torrance_sample_result,
+    count: usize,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_sample_batch", {
+        if count == 0 {
+            return Ok(());
+        }
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let u_count = count.checked_mul(3).ok_or(Failure::TooLarge("u"))?;
+        let inputs: [Span; 3] = [
+            span(n, count, "n")?,
+            span(v, count, "v")?,
+            span(u, u_count, "u")?,
+        ];
+        ensure_disjoint(&[span(out, count, "out")?], &inputs)?;
+        // SAFETY: every span was checked and `out` is disjoint from the inputs.
+        let (n, v, u, out) = unsafe {
+            (
+                slice(n, count),
+                slice(v, count),
+                slice(u, u_count),
+                slice_mut(out, count),
+            )
+        };
+        let mut invalid: Option<InvalidElements> = None;
+        for (i, o) in out.iter_mut().enumerate() {
+            let ui = [u[3 * i], u[3 * i + 1], u[3 * i + 2]];
+            let bad = [("n", n[i]), ("v", v[i])]
+                .into_iter()
+                .find(|(_, w)| !is_valid_direction(Vec3::from(*w)))
+                .map(|(name, _)| name)
+                .or_else(|| (!unit_numbers(&ui)).then_some("u"));
+            *o = match bad {
+                None => model::sample(m, n[i].into(), v[i].into(), ui).into(),
+                Some(argument) => {
+                    let e = invalid.get_or_insert(InvalidElements {
+                        first: i,
+                        argument,
+                        count: 0,
+                    });
+                    e.count += 1;
+                    cook_torrance_sample_result::default()
+                }
+            };
+        }
+        invalid.map_or(Ok(()), |e| Err(Failure::Elements(e)))
+    })
+}

@@ -1,0 +1,501 @@
+//! Importance sampling: chi-square goodness of fit of `sample` against `pdf` for every
+//! distribution × masking × roughness × incidence (and a diffuse + specular and a two-lobe
+//! material), `pdf(sample.l) = sample.pdf`, `weight = eval/pdf`, and the Monte Carlo albedo
+//! against a quadrature of `eval`.
+
+mod support;
+
+use cook_torrance::model::{self, Distribution, Fresnel, Masking, Material};
+use glam::Vec3;
+use support::chi2;
+use support::combinations::{DISTRIBUTIONS, MASKINGS};
+use support::rng::Rng;
+
+const SAMPLES: u64 = 1_000_000;
+const ROUGHNESSES: [f32; 4] = [0.05, 0.2, 0.5, 1.0];
+const INCIDENCES: [f64; 4] = [0.0, 45.0, 80.0, 89.0];
+
+fn view(degrees: f64) -> Vec3 {
+    let t = degrees.to_radians();
+    Vec3::new(t.sin() as f32, 0.0, t.cos() as f32)
+}
+
+/// The uniform numbers of sample `i` of a seeded stream.
+fn uniforms(seed: u64, i: u64) -> [f32; 3] {
+    let mut rng = Rng::new(seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    [
+        rng.uniform() as f32,
+        rng.uniform() as f32,
+        rng.uniform() as f32,
+    ]
+}
+
+fn run_chi2(m: &Material, v: Vec3, seed: u64) -> chi2::Outcome {
+    chi2::test(
+        SAMPLES,
+        |i| {
+            let s = model::sample(m, Vec3::Z, v, uniforms(seed, i));
+            (s.pdf > 0.0).then_some([s.l.x as f64, s.l.y as f64, s.l.z as f64])
+        },
+        |d| {
+            model::pdf(
+                m,
+                Vec3::Z,
+                Vec3::new(d[0] as f32, d[1] as f32, d[2] as f32),
+                v,
+            ) as f64
+        },
+    )
+}
+
+struct Case {
+    name: String,
+    m: Material,
+    v: Vec3,
+}
+
+fn cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    for d in DISTRIBUTIONS {
+        for g in MASKINGS {
+            for r in ROUGHNESSES {
+                for deg in INCIDENCES {
+                    let m = Material {
+                        distribution: d,
+                        masking: g,
+                        roughness: r,
+                        diffuse: Vec3::ZERO,
+                        ..Material::DEFAULT
+                    };
+                    out.push(Case {
+                        name: format!("{d:?} {g:?} m={r} θ={deg}°"),
+                        m,
+                        v: view(deg),
+                    });
+                }
+            }
+        }
+    }
+    let mixed = Material {
+        masking: Masking::Smith,
+        roughness: 0.3,
+        diffuse: Vec3::new(0.5, 0.3, 0.2),
+        ..Material::DEFAULT
+    };
+    let two_lobes = Material {
+        distribution: Distribution::Ggx,
+        masking: Masking::Smith,
+        roughness: 0.1,
+        roughness2: 0.6,
+        weight2: 0.4,
+        diffuse: Vec3::ZERO,
+        ..Material::DEFAULT
+    };
+    for deg in [0.0, 60.0] {
+        out.push(Case {
+            name: format!("diffuse + specular θ={deg}°"),
+            m: mixed,
+            v: view(deg),
+        });
+        out.push(Case {
+            name: format!("two lobes θ={deg}°"),
+            m: two_lobes,
+            v: view(deg),
+        });
+    }
+    out
+}
+
+#[test]
+fn chi_square_goodness_of_fit_for_every_combination() {
+    let cases = cases();
+    // Šidák correction of significance 0.01 over all tests.
+    let alpha = 1.0 - 0.99f64.powf(1.0 / cases.len() as f64);
+    let outcomes: Vec<(String, chi2::Outcome)> = std::thread::scope(|s| {
+        let chunks: Vec<_> = cases.chunks(cases.len().div_ceil(2)).collect();
+        let handles: Vec<_> = chunks
+            .into_iter()
+            .map(|chunk| {
+                s.spawn(move || {
+                    chunk
+                        .iter()
+                        .enumerate()
+                        .map(|(k, c)| (c.name.clone(), run_chi2(&c.m, c.v, 1000 + k as u64)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    });
+    let mut failures = Vec::new();
+    let mut table = String::new();
+    for (name, o) in &outcomes {
+        table += &format!(
+            "{name:<36} p = {:.4}  valid {:.4}\n",
+            o.p_value,
+            o.observed_total as f64 / SAMPLES as f64
+        );
+        if o.p_value < alpha || o.in_empty_cells > 0 || o.expected_total > 1.01 * SAMPLES as f64 {
+            failures.push(format!("{name}: {o:?}"));
+        }
+        // The density integrates to the probability of a valid sample.
+        let valid = o.observed_total as f64;
+        assert!(
+            (o.expected_total - valid).abs() < 0.01 * SAMPLES as f64 + 5.0 * valid.sqrt(),
+            "{name}: ∫pdf {} vs valid {valid}",
+            o.expected_total
+        );
+    }
+    eprintln!("{table}");
+    assert!(
+        failures.is_empty(),
+        "chi-square failures (α = {alpha:.2e}):\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn pdf_of_a_sample_and_its_weight_are_consistent() {
+    for c in cases() {
+        for i in 0..2000u64 {
+            let u = uniforms(77, i);
+            let s = model::sample(&c.m, Vec3::Z, c.v, u);
+            if s.pdf == 0.0 {
+                assert_eq!(s.weight, Vec3::ZERO);
+                continue;
+            }
+            assert!((s.l.length() - 1.0).abs() < 1e-5);
+            let p = model::pdf(&c.m, Vec3::Z, s.l, c.v);
+            assert!(
+                (p - s.pdf).abs() <= 1e-4 * p,
+                "{}: pdf {p} vs {}",
+                c.name,
+                s.pdf
+            );
+            let f = model::eval(&c.m, Vec3::Z, s.l, c.v);
+            for k in 0..3 {
+                let want = f[k] / s.pdf;
+                assert!(
+                    (s.weight[k] - want).abs() <= 1e-4 * want.abs().max(1e-30),
+                    "{}: weight",
+                    c.name
+                );
+                assert!(s.weight[k].is_finite() && s.weight[k] >= 0.0);
+            }
+        }
+        // The edges of the unit square, grazing views and the smallest roughness.
+        for u in [
+            [0.0, 0.0, 0.0],
+            [1.0, 1.0, 1.0],
+            [0.0, 1.0, 0.5],
+            [1.0, 0.0, 0.5],
+            [0.5, 1.0, 0.0],
+        ] {
+            for v in [c.v, view(89.99), Vec3::new(1.0, 0.0, 1e-7)] {
+                for m in [
+                    c.m,
+                    Material {
+                        roughness: 1e-9,
+                        ..c.m
+                    },
+                ] {
+                    let s = model::sample(&m, Vec3::Z, v, u);
+                    assert!(
+                        s.pdf.is_finite() && s.pdf >= 0.0 && s.weight.is_finite(),
+                        "{} {u:?} {v}: {s:?}",
+                        c.name
+                    );
+                    if s.pdf == 0.0 {
+                        assert_eq!(s.weight, Vec3::ZERO, "a failed sample has no weight");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn monte_carlo_albedo_matches_a_quadrature_of_eval() {
+    for (m, deg) in [
+        (
+            Material {
+                masking: Masking::Smith,
+                roughness: 0.4,
+                fresnel: Fresnel::One,
+                diffuse: Vec3::ZERO,
+                ..Material::DEFAULT
+            },
+            30.0,
+        ),
+        (
+            Material {
+                distribution: Distribution::Ggx,
+                masking: Masking::Smith,
+                roughness: 0.6,
+                ..Material::DEFAULT
+            },
+            60.0,
+        ),
+        (
+            Material {
+                distribution: Distribution::BlinnPhong,
+                roughness: 0.3,
+                ..Material::DEFAULT
+            },
+            10.0,
+        ),
+        (Material::preset("gold").unwrap(), 45.0),
+    ] {
+        let v = view(deg);
+        let n = 400_000u64;
+        let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            let w = model::sample(&m, Vec3::Z, v, uniforms(5, i)).weight.y as f64;
+            sum += w;
+            sum2 += w * w;
+        }
+        let mean = sum / n as f64;
+        let sigma = ((sum2 / n as f64 - mean * mean) / n as f64).sqrt();
+        // Quadrature over the hemisphere, uniform in (cos θ, φ).
+        let q = 1200;
+        let mut e = 0.0;
+        for a in 0..q {
+            let z = (a as f64 + 0.5) / q as f64;
+            let r = (1.0 - z * z).sqrt();
+            for b in 0..q {
+                let phi = 2.0 * std::f64::consts::PI * (b as f64 + 0.5) / q as f64;
+                let l = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
+                e += model::eval(&m, Vec3::Z, l, v).y as f64;
+            }
+        }
+        e *= 2.0 * std::f64::consts::PI / (q * q) as f64;
+        assert!(
+            (mean - e).abs() <= 3.0 * sigma + 2e-3 * e,
+            "{m:?} at {deg}°: MC {mean} ± {sigma}, quadrature {e}"
+        );
+    }
+}
+
+mod through_the_c_abi {
+    use super::*;
+    use cook_torrance::ffi::*;
+    use cook_torrance_status as S;
+    use std::ptr::{null, null_mut};
+
+    fn last_error() -> String {
+        let mut buf = [0 as std::ffi::c_char; 256];
+        unsafe { cook_torrance_last_error(buf.as_mut_ptr(), buf.len()) };
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }
+            .to_string_lossy()
+            .into_owned()
+    }
+
+    #[test]
+    fn batch_equals_single_calls_and_pdf_agrees() {
+        let raw: cook_torrance_material = (&Material::preset("plastic").unwrap()).into();
+        let count = 777;
+        let mut rng = Rng::new(9);
+        let mut dir = || {
+            let w = rng.unit_vector();
+            cook_torrance_vec3 {
+                x: w[0] as f32,
+                y: w[1] as f32,
+                z: w[2].abs() as f32 + 0.01,
+            }
+        };
+        let n: Vec<_> = (0..count)
+            .map(|_| cook_torrance_vec3 {
+                x: 0.1,
+                y: -0.2,
+                z: 1.0,
+            })
+            .collect();
+        let v: Vec<_> = (0..count).map(|_| dir()).collect();
+        let u: Vec<f32> = (0..count as u64).flat_map(|i| uniforms(4, i)).collect();
+        let mut out = vec![cook_torrance_sample_result::default(); count];
+        let s = unsafe {
+            cook_torrance_sample_batch(
+                &raw,
+                n.as_ptr(),
+                v.as_ptr(),
+                u.as_ptr(),
+                out.as_mut_ptr(),
+                count,
+            )
+        };
+        assert_eq!(s, S::Ok, "{}", last_error());
+        let mut diffuse = 0;
+        for i in 0..count {
+            let mut one = cook_torrance_sample_result::default();
+            let s = unsafe {
+                cook_torrance_sample(
+                    &raw,
+                    n[i],
+                    v[i],
+                    u[3 * i],
+                    u[3 * i + 1],
+                    u[3 * i + 2],
+                    &mut one,
+                )
+            };
+            assert_eq!(s, S::Ok);
+            assert_eq!(out[i], one, "element {i}");
+            diffuse += usize::from(one.lobe == COOK_TORRANCE_LOBE_DIFFUSE);
+            if one.pdf > 0.0 {
+                let mut p = 0.0f32;
+                assert_eq!(
+                    unsafe { cook_torrance_pdf(&raw, n[i], one.l, v[i], &mut p) },
+                    S::Ok
+                );
+                assert!((p - one.pdf).abs() <= 1e-4 * p);
+            }
+        }
+        assert!(
+            diffuse > 0 && diffuse < count,
+            "both lobes are chosen: {diffuse}"
+        );
+    }
+
+    #[test]
+    fn bad_input_gets_its_status() {
+        let raw: cook_torrance_material = (&Material::DEFAULT).into();
+        let n = cook_torrance_vec3 {
+            x: 0.0,
+            y: 0.0,
+            z: 1.0,
+        };
+        let zero = cook_torrance_vec3::default();
+        let nan = cook_torrance_vec3 {
+            x: f32::NAN,
+            y: 0.0,
+            z: 1.0,
+        };
+        let mut out = cook_torrance_sample_result {
+            pdf: -1.0,
+            ..Default::default()
+        };
+        let mut p = -1.0f32;
+        unsafe {
+            assert_eq!(
+                cook_torrance_sample(null(), n, n, 0.5, 0.5, 0.5, &mut out),
+                S::NullPointer
+            );
+            assert_eq!(
+                cook_torrance_sample(&raw, n, n, 0.5, 0.5, 0.5, null_mut()),
+                S::NullPointer
+            );
+            assert!(last_error().contains("out is NULL"));
+            for u in [-0.1f32, 1.1, f32::NAN] {
+                assert_eq!(
+                    cook_torrance_sample(&raw, n, n, u, 0.5, 0.5, &mut out),
+                    S::InvalidArgument
+                );
+                assert_eq!(
+                    cook_torrance_sample(&raw, n, n, 0.5, 0.5, u, &mut out),
+                    S::InvalidArgument
+                );
+            }
+            assert!(last_error().contains("[0, 1]"), "{}", last_error());
+            assert_eq!(
+                cook_torrance_sample(&raw, zero, n, 0.5, 0.5, 0.5, &mut out),
+                S::InvalidArgument
+            );
+            assert!(last_error().contains("n is zero"));
+            assert_eq!(
+                cook_torrance_sample(&raw, n, nan, 0.5, 0.5, 0.5, &mut out),
+                S::InvalidArgument
+            );
+            assert!(last_error().contains("v is zero or not finite"));
+            let bad = cook_torrance_material {
+                roughness: 0.0,
+                ..raw
+            };
+            assert_eq!(
+                cook_torrance_sample(&bad, n, n, 0.5, 0.5, 0.5, &mut out),
+                S::InvalidMaterial
+            );
+            assert_eq!(out.pdf, -1.0, "written only on success");
+            assert_eq!(cook_torrance_pdf(null(), n, n, n, &mut p), S::NullPointer);
+            assert_eq!(cook_torrance_pdf(&raw, n, n, n, null_mut()), S::NullPointer);
+            assert_eq!(
+                cook_torrance_pdf(&raw, n, nan, n, &mut p),
+                S::InvalidArgument
+            );
+            assert!(last_error().contains("l is zero or not finite"));
+            assert_eq!(p, -1.0);
+            // A view below the surface is a failed sample, not an error.
+            let below = cook_torrance_vec3 {
+                x: 0.0,
+                y: 0.3,
+                z: -1.0,
+            };
+            assert_eq!(
+                cook_torrance_sample(&raw, n, below, 0.5, 0.5, 0.5, &mut out),
+                S::Ok
+            );
+            assert_eq!((out.pdf, out.weight), (0.0, cook_torrance_rgb::default()));
+
+            // Batches.
+            let f = "cook_torrance_sample_batch";
+            assert_eq!(
+                cook_torrance_sample_batch(null(), null(), null(), null(), null_mut(), 0),
+                S::Ok
+            );
+            let ns = [n; 3];
+            let vs = [n, nan, n];
+            let mut us = [0.5f32; 9];
+            us[8] = 2.0;
+            let mut outs = [cook_torrance_sample_result {
+                pdf: -1.0,
+                ..Default::default()
+            }; 3];
+            let s = cook_torrance_sample_batch(
+                &raw,
+                ns.as_ptr(),
+                vs.as_ptr(),
+                us.as_ptr(),
+                outs.as_mut_ptr(),
+                3,
+            );
+            assert_eq!(s, S::InvalidArgument);
+            let message = last_error();
+            assert!(
+                message.starts_with(f)
+                    && message.contains("element 1: v[1]")
+                    && message.contains("2 invalid"),
+                "{message}"
+            );
+            assert!(outs[0].pdf > 0.0);
+            assert_eq!(outs[1], cook_torrance_sample_result::default());
+            assert_eq!(outs[2], cook_torrance_sample_result::default());
+            for (i, ptrs) in [(0, "m"), (1, "n"), (2, "v"), (3, "u"), (4, "out")] {
+                let mut o = [cook_torrance_sample_result::default(); 3];
+                let s = cook_torrance_sample_batch(
+                    if i == 0 { null() } else { &raw },
+                    if i == 1 { null() } else { ns.as_ptr() },
+                    if i == 2 { null() } else { vs.as_ptr() },
+                    if i == 3 { null() } else { us.as_ptr() },
+                    if i == 4 { null_mut() } else { o.as_mut_ptr() },
+                    3,
+                );
+                assert_eq!(s, S::NullPointer);
+                assert!(last_error().contains(&format!("{ptrs} is NULL")));
+            }
+            // out overlapping u.
+            let mut shared = [0.5f32; 64];
+            let s = cook_torrance_sample_batch(
+                &raw,
+                ns.as_ptr(),
+                ns.as_ptr(),
+                shared.as_ptr(),
+                shared.as_mut_ptr().cast(),
+                1,
+            );
+            assert_eq!(s, S::InvalidArgument);
+            assert!(last_error().contains("out overlaps u"), "{}", last_error());
+        }
+    }
+}
