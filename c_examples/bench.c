@@ -88,6 +88,8 @@ typedef struct {
     cook_torrance_rgb *out;
     float *r, *g, *b;
     uint32_t *random_ids, *sorted_ids;
+    float *u; /* 3 per element, for sampling */
+    cook_torrance_sample_result *samples;
 } batch;
 
 static uint64_t state = 0x9E3779B97F4A7C15ULL;
@@ -116,6 +118,9 @@ static batch make_batch(size_t count) {
     for (int k = 0; k < 12; ++k) *soa[k] = checked_malloc(count * sizeof(float));
     b.random_ids = checked_malloc(count * sizeof(uint32_t));
     b.sorted_ids = checked_malloc(count * sizeof(uint32_t));
+    b.u = checked_malloc(3 * count * sizeof(float));
+    b.samples = checked_malloc(count * sizeof *b.samples);
+    for (size_t i = 0; i < 3 * count; ++i) b.u[i] = uniform();
     for (size_t i = 0; i < count; ++i) {
         cook_torrance_vec3 n = {0.0f, 0.0f, 1.0f};
         b.n[i] = n; b.l[i] = hemisphere(); b.v[i] = hemisphere();
@@ -132,13 +137,14 @@ static void free_batch(batch *b) {
     free(b->n); free(b->l); free(b->v); free(b->out);
     float *soa[12] = {b->nx, b->ny, b->nz, b->lx, b->ly, b->lz, b->vx, b->vy, b->vz, b->r, b->g, b->b};
     for (int k = 0; k < 12; ++k) free(soa[k]);
-    free(b->random_ids); free(b->sorted_ids);
+    free(b->random_ids); free(b->sorted_ids); free(b->u); free(b->samples);
 }
 
 /* ---- What is timed. -------------------------------------------------------------------- */
 
-typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, PLAIN_C } entry;
-static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids", "indexed, sorted ids", "plain C"};
+typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, PLAIN_C, SAMPLE_CALL, SAMPLE_BATCH } entry;
+static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids",
+                                          "indexed, sorted ids", "plain C", "per-call sample", "sample batch"};
 
 typedef struct {
     const cook_torrance_material *m;
@@ -168,6 +174,11 @@ static void run_once(const job *j) {
         s = cook_torrance_eval_batch_indexed(j->materials, MATERIALS, j->e == INDEXED_RANDOM ? b->random_ids : b->sorted_ids,
                                              b->n, b->l, b->v, b->out, j->count);
         break;
+    case SAMPLE_CALL:
+        for (size_t i = 0; i < j->count && s == COOK_TORRANCE_STATUS_OK; ++i)
+            s = cook_torrance_sample(j->m, b->n[i], b->v[i], b->u[3 * i], b->u[3 * i + 1], b->u[3 * i + 2], &b->samples[i]);
+        break;
+    case SAMPLE_BATCH: s = cook_torrance_sample_batch(j->m, b->n, b->v, b->u, b->samples, j->count); break;
     case PLAIN_C:
         for (size_t i = 0; i < j->count; ++i) b->out[i] = plain_eval(j->m, b->n[i], b->l[i], b->v[i]);
         break;
@@ -329,6 +340,24 @@ int main(int argc, char **argv) {
             }
             printf("%-34s %-20s %9zu %7d %11.1f %7.1fx\n", name, "plain C (lecture)", sizes[si], 1, base * 1e-6, 1.0);
         }
+    }
+    /* Sampling throughput: Beckmann and GGX with Smith masking (visible normals). */
+    {
+        cook_torrance_material beckmann = def, ggx_smith = def;
+        beckmann.masking = COOK_TORRANCE_MASKING_SMITH;
+        ggx_smith.masking = COOK_TORRANCE_MASKING_SMITH;
+        ggx_smith.distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+        struct { const char *name; const cook_torrance_material *m; } smats[] = {
+            {"Beckmann + Smith (sampling)", &beckmann}, {"GGX + Smith (sampling)", &ggx_smith}};
+        entry sentries[] = {SAMPLE_CALL, SAMPLE_BATCH};
+        for (int mi = 0; mi < 2; ++mi)
+            for (int ei = 0; ei < 2; ++ei) {
+                job j = {smats[mi].m, mixed, sentries[ei], &big, 4096};
+                double r = measure(&j, pair, 1);
+                printf("%-34s %-20s %9d %7d %11.1f\n", smats[mi].name, entry_names[sentries[ei]], 4096, 1, r * 1e-6);
+                fprintf(json, ",\n    {\"material\": \"%s\", \"entry\": \"%s\", \"elements\": 4096, \"threads\": 1, "
+                              "\"mevals_per_s\": %.3f}", smats[mi].name, entry_names[sentries[ei]], r * 1e-6);
+            }
     }
     fprintf(json, "\n  ]\n}\n");
     fclose(json);

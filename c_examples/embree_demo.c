@@ -104,7 +104,8 @@ typedef struct {
     int width, height, spp, threads, bounces;
     float exposure;
     const char *out;
-    const char *scene; /* "spheres" or a path to an .obj file */
+    const char *scene; /* "spheres", "furnace" or a path to an .obj file */
+    int path;          /* --mode path: a path tracer with importance sampling */
     int describe;      /* print the scene layout in pixels and exit */
 } options;
 
@@ -118,7 +119,11 @@ static void usage(FILE *to) {
             "  --bounces N      mirror bounces after the first hit (default 2)\n"
             "  --exposure EV    exposure in stops, applied when writing (default 0)\n"
             "  --out FILE       output picture, .png, .exr or .hdr (default demo.png)\n"
-            "  --scene S        'spheres' (default) or PATH.obj\n"
+            "  --scene S        'spheres' (default), 'furnace' (a sphere under a white sky)\n"
+            "                   or PATH.obj\n"
+            "  --mode M         'direct' (default: the lecture's direct lighting plus mirror\n"
+            "                   bounces) or 'path' (path tracing: BRDF sampling, next-event\n"
+            "                   estimation with MIS, Russian roulette)\n"
             "  --describe       print where each sphere and shadow lands in the picture, exit\n"
             "  --help           this text\n");
 }
@@ -137,7 +142,7 @@ static int parse_options(int argc, char **argv, options *o) {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     o->width = 1280; o->height = 720; o->spp = 16; o->bounces = 2; o->exposure = 0.0f;
     o->threads = cores > 0 ? (int)cores : 1;
-    o->out = "demo.png"; o->scene = "spheres"; o->describe = 0;
+    o->out = "demo.png"; o->scene = "spheres"; o->describe = 0; o->path = 0;
     for (int i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *value = i + 1 < argc ? argv[i + 1] : NULL;
@@ -152,6 +157,10 @@ static int parse_options(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--bounces")) ok = parse_int(value, 0, 16, &o->bounces);
         else if (!strcmp(a, "--out")) o->out = value;
         else if (!strcmp(a, "--scene")) o->scene = value;
+        else if (!strcmp(a, "--mode")) {
+            ok = !strcmp(value, "direct") || !strcmp(value, "path");
+            o->path = !strcmp(value, "path");
+        }
         else if (!strcmp(a, "--exposure")) {
             char *end;
             o->exposure = strtof(value, &end);
@@ -370,7 +379,9 @@ typedef struct {
     unsigned sphere_count;
     const float *mesh_normals; /* 3 floats per corner, for smooth shading */
     light lights[LIGHTS];
+    unsigned light_count;
     rgb ambient;
+    int uniform_sky; /* the furnace: radiance 1 from every direction */
     vec3 eye, look_at;
     float fov_y;
 } scene;
@@ -453,6 +464,36 @@ static int build_mesh(scene *s, mesh *m) {
     return 1;
 }
 
+/* The white furnace: one sphere of GGX (alpha 0.5, Smith, F = 1, no diffuse term) under a sky
+ * of radiance 1 from every direction, no lights. A pixel then shows the material's
+ * directional albedo at its view angle: 0.6878 at the centre, where the view is normal. */
+static int build_furnace(scene *s) {
+    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    float *p = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1);
+    s->sphere_data = malloc(4 * sizeof(float));
+    if (!p || !s->sphere_data) { rtcReleaseGeometry(g); return 0; }
+    const float sphere[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    memcpy(p, sphere, sizeof sphere);
+    memcpy(s->sphere_data, sphere, sizeof sphere);
+    s->sphere_count = 1;
+    rtcCommitGeometry(g);
+    s->spheres_geom = rtcAttachGeometry(s->scene, g);
+    rtcReleaseGeometry(g);
+    cook_torrance_material *m = &s->materials[s->material_count++];
+    if (cook_torrance_material_default(m) != COOK_TORRANCE_STATUS_OK) return 0;
+    m->distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+    m->masking = COOK_TORRANCE_MASKING_SMITH;
+    m->fresnel = COOK_TORRANCE_FRESNEL_ONE;
+    m->roughness = 0.5f;
+    m->diffuse = rgb3(0.0f, 0.0f, 0.0f);
+    s->eye = v3(0.0f, 0.0f, -4.0f);
+    s->look_at = v3(0.0f, 0.0f, 0.0f);
+    s->fov_y = 35.0f;
+    s->light_count = 0;
+    s->uniform_sky = 1;
+    return 1;
+}
+
 static int build_scene(scene *s, const options *o, mesh *m) {
     char config[64];
     snprintf(config, sizeof config, "threads=%d", o->threads);
@@ -463,7 +504,12 @@ static int build_scene(scene *s, const options *o, mesh *m) {
     }
     rtcSetDeviceErrorFunction(s->device, embree_error, NULL);
     s->scene = rtcNewScene(s->device);
-    s->spheres_geom = s->mesh_geom = RTC_INVALID_GEOMETRY_ID;
+    s->spheres_geom = s->mesh_geom = s->ground_geom = RTC_INVALID_GEOMETRY_ID;
+    if (!strcmp(o->scene, "furnace")) {
+        if (!build_furnace(s)) return 0;
+        rtcCommitScene(s->scene);
+        return 1;
+    }
     s->ground_geom = add_ground(s);
     if (m) {
         if (!build_mesh(s, m)) return 0;
@@ -490,6 +536,7 @@ static int build_scene(scene *s, const options *o, mesh *m) {
     s->lights[0].position = v3(-5.0f, 7.0f, -3.0f); s->lights[0].intensity = rgb3(60.0f, 55.0f, 48.0f);
     s->lights[1].position = v3(6.0f, 4.5f, -1.0f);  s->lights[1].intensity = rgb3(14.0f, 17.0f, 22.0f);
     s->lights[2].position = v3(1.0f, 6.0f, 11.0f);  s->lights[2].intensity = rgb3(40.0f, 40.0f, 40.0f);
+    s->light_count = LIGHTS;
     s->ambient = rgb3(0.04f, 0.045f, 0.055f);
     rtcCommitScene(s->scene);
     return 1;
@@ -501,8 +548,10 @@ static void release_scene(scene *s) {
     free(s->sphere_data);
 }
 
-/* The sky seen in direction d: a gradient from a pale horizon to a blue zenith. */
-static rgb sky(vec3 d) {
+/* The sky seen in direction d: a gradient from a pale horizon to a blue zenith, or the
+ * furnace's uniform white. */
+static rgb sky(const scene *s, vec3 d) {
+    if (s->uniform_sky) return rgb3(1.0f, 1.0f, 1.0f);
     float t = fmaxf(0.0f, d.y);
     return rgb_add(rgb_scale(rgb3(0.62f, 0.65f, 0.70f), 1.0f - t), rgb_scale(rgb3(0.16f, 0.30f, 0.62f), t));
 }
@@ -600,6 +649,10 @@ typedef struct {
     vec3 batch_n[TILE_PIXELS], batch_l[TILE_PIXELS], batch_v[TILE_PIXELS];
     uint32_t batch_ids[TILE_PIXELS], batch_slot[TILE_PIXELS];
     rgb batch_out[TILE_PIXELS], batch_scale[TILE_PIXELS];
+    /* Path tracing: the MIS weight a ray that escapes to the sky gets, the density with which
+     * the sky sampler would have chosen its direction, and the sampling batch. */
+    float miss_weight[TILE_PIXELS], sky_pdf[TILE_PIXELS], batch_u[3 * TILE_PIXELS];
+    cook_torrance_sample_result batch_samples[TILE_PIXELS];
     unsigned long long primary_rays, shadow_rays, bounce_rays, evaluations;
     double embree_seconds, shading_seconds;
 } tile_state;
@@ -634,7 +687,8 @@ static void trace(render_job *job, tile_state *t, int count) {
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         intersect1(s->scene, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-            t->radiance[i] = rgb_add(t->radiance[i], rgb_mul(t->throughput[i], sky(t->dir[i])));
+            rgb seen = rgb_scale(sky(s, t->dir[i]), t->miss_weight[i]);
+            t->radiance[i] = rgb_add(t->radiance[i], rgb_mul(t->throughput[i], seen));
             t->alive[i] = 0;
             continue;
         }
@@ -657,16 +711,17 @@ static void trace(render_job *job, tile_state *t, int count) {
     t->embree_seconds += now() - t0;
 }
 
-/* Shades the live hits of a pass: ambient, then each light in one batched call. */
+/* Shades the live hits of a pass: ambient (in direct mode; a path tracer gets it from the
+ * sky), then each light in one batched call. */
 static int shade(render_job *job, tile_state *t, int count) {
     const scene *s = job->s;
-    for (int i = 0; i < count; ++i) {
+    for (int i = 0; i < count && !job->o->path; ++i) {
         if (!t->alive[i]) continue;
         const cook_torrance_material *m = &s->materials[t->hit_material[i]];
         rgb amb = rgb_mul(s->ambient, m->diffuse); /* the lecture's I_a R_a */
         t->radiance[i] = rgb_add(t->radiance[i], rgb_mul(t->throughput[i], amb));
     }
-    for (int k = 0; k < LIGHTS; ++k) {
+    for (unsigned k = 0; k < s->light_count; ++k) {
         const light *lt = &s->lights[k];
         size_t batch = 0;
         double t0 = now();
@@ -738,6 +793,111 @@ static int bounce(render_job *job, tile_state *t, int count, rng *rngs) {
     return 1;
 }
 
+/* The power heuristic of multiple importance sampling (Veach 1997), for one sample of each. */
+static float power_heuristic(float pdf, float other) {
+    float a = pdf * pdf, b = other * other;
+    return a + b > 0.0f ? a / (a + b) : 0.0f;
+}
+
+/* A direction about n, cosine-weighted, and its density cos/pi. */
+static vec3 cosine_about(vec3 n, rng *r, float *pdf) {
+    vec3 t = fabsf(n.x) > 0.5f ? v3(0.0f, 1.0f, 0.0f) : v3(1.0f, 0.0f, 0.0f);
+    vec3 a = normalize(cross(n, t)), b = cross(n, a);
+    float u1 = rng_float(r), u2 = rng_float(r), radius = sqrtf(u1), phi = 6.2831853f * u2;
+    float z = sqrtf(fmaxf(0.0f, 1.0f - u1));
+    *pdf = z / 3.14159265f;
+    return add(add(scale(a, radius * cosf(phi)), scale(b, radius * sinf(phi))), scale(n, z));
+}
+
+/* Path tracing, next-event estimation of the sky: a cosine-weighted direction per hit, a shadow
+ * ray, and the unoccluded ones shaded in one batch, weighted by MIS against BRDF sampling. */
+static int sample_sky(render_job *job, tile_state *t, int count, rng *rngs) {
+    const scene *s = job->s;
+    size_t batch = 0;
+    double t0 = now();
+    for (int i = 0; i < count; ++i) {
+        if (!t->alive[i]) continue;
+        float pdf;
+        vec3 d = cosine_about(t->hit_n[i], &rngs[i], &pdf);
+        ++t->shadow_rays;
+        if (pdf <= 0.0f || occluded1(s->scene, add(t->hit_p[i], scale(t->hit_n[i], 1e-3f)), d, INFINITY)) continue;
+        t->batch_n[batch] = t->hit_n[i];
+        t->batch_l[batch] = d;
+        t->batch_v[batch] = t->hit_v[i];
+        t->batch_ids[batch] = t->hit_material[i];
+        t->batch_slot[batch] = (uint32_t)i;
+        t->sky_pdf[batch] = pdf;
+        ++batch;
+    }
+    double t1 = now();
+    t->embree_seconds += t1 - t0;
+    cook_torrance_status st = cook_torrance_eval_batch_indexed(s->materials, s->material_count, t->batch_ids,
+                                                               t->batch_n, t->batch_l, t->batch_v, t->batch_out, batch);
+    t->evaluations += batch;
+    for (size_t b = 0; b < batch && st == COOK_TORRANCE_STATUS_OK; ++b) {
+        uint32_t i = t->batch_slot[b];
+        float brdf_pdf;
+        st = cook_torrance_pdf(&s->materials[t->hit_material[i]], t->batch_n[b], t->batch_l[b], t->batch_v[b], &brdf_pdf);
+        float w = power_heuristic(t->sky_pdf[b], brdf_pdf) / t->sky_pdf[b];
+        rgb c = rgb_mul(rgb_scale(t->batch_out[b], w), sky(s, t->batch_l[b]));
+        t->radiance[i] = rgb_add(t->radiance[i], rgb_mul(t->throughput[i], c));
+    }
+    t->shading_seconds += now() - t1;
+    if (st != COOK_TORRANCE_STATUS_OK) {
+        char msg[256];
+        cook_torrance_last_error(msg, sizeof msg);
+        fprintf(stderr, "embree_demo: %s\n", msg);
+    }
+    return st == COOK_TORRANCE_STATUS_OK;
+}
+
+/* Path tracing, the next segment: the hits of a pass grouped by material, each group sampled
+ * in one cook_torrance_sample_batch call; then Russian roulette after the second bounce. */
+static int sample_brdf(render_job *job, tile_state *t, int count, rng *rngs, int depth) {
+    const scene *s = job->s;
+    double t0 = now();
+    for (unsigned id = 0; id < s->material_count; ++id) {
+        size_t batch = 0;
+        for (int i = 0; i < count; ++i) {
+            if (!t->alive[i] || t->hit_material[i] != id) continue;
+            t->batch_n[batch] = t->hit_n[i];
+            t->batch_v[batch] = t->hit_v[i];
+            for (int k = 0; k < 3; ++k) t->batch_u[3 * batch + (size_t)k] = rng_float(&rngs[i]);
+            t->batch_slot[batch++] = (uint32_t)i;
+        }
+        if (!batch) continue;
+        cook_torrance_status st = cook_torrance_sample_batch(&s->materials[id], t->batch_n, t->batch_v, t->batch_u,
+                                                             t->batch_samples, batch);
+        if (st != COOK_TORRANCE_STATUS_OK) {
+            char msg[256];
+            cook_torrance_last_error(msg, sizeof msg);
+            fprintf(stderr, "embree_demo: %s\n", msg);
+            return 0;
+        }
+        for (size_t b = 0; b < batch; ++b) {
+            uint32_t i = t->batch_slot[b];
+            const cook_torrance_sample_result *r = &t->batch_samples[b];
+            vec3 n = t->hit_n[i];
+            rgb w = rgb_mul(t->throughput[i], r->weight);
+            int alive = r->pdf > 0.0f && rgb_max(w) > 0.0f;
+            if (alive && depth >= 2) {
+                float q = fminf(0.95f, rgb_max(w));
+                alive = rng_float(&rngs[i]) < q;
+                w = rgb_scale(w, 1.0f / q);
+            }
+            t->alive[i] = alive;
+            if (!alive) continue;
+            t->throughput[i] = w;
+            t->origin[i] = add(t->hit_p[i], scale(n, 1e-3f));
+            t->dir[i] = r->l;
+            t->miss_weight[i] = power_heuristic(r->pdf, fmaxf(0.0f, dot(n, r->l)) / 3.14159265f);
+            ++t->bounce_rays;
+        }
+    }
+    t->shading_seconds += now() - t0;
+    return 1;
+}
+
 static int render_tile(render_job *job, tile_state *t, int tile) {
     const options *o = job->o;
     int tiles_x = (o->width + TILE - 1) / TILE;
@@ -765,13 +925,17 @@ static int render_tile(render_job *job, tile_state *t, int tile) {
             t->dir[i] = camera_ray(&job->cam, o, (float)px + sx, (float)py + sy);
             t->throughput[i] = rgb3(1.0f, 1.0f, 1.0f);
             t->radiance[i] = rgb3(0.0f, 0.0f, 0.0f);
+            t->miss_weight[i] = 1.0f;
             t->alive[i] = 1;
         }
         t->primary_rays += (unsigned long long)count;
         for (int depth = 0; depth <= o->bounces; ++depth) {
             trace(job, t, count);
             if (!shade(job, t, count)) return 0;
-            if (depth < o->bounces && !bounce(job, t, count, rngs)) return 0;
+            if (o->path && !sample_sky(job, t, count, rngs)) return 0;
+            if (depth < o->bounces &&
+                !(o->path ? sample_brdf(job, t, count, rngs, depth) : bounce(job, t, count, rngs)))
+                return 0;
             if (depth == o->bounces)
                 for (int i = 0; i < count; ++i) t->alive[i] = 0;
         }
@@ -940,7 +1104,7 @@ int main(int argc, char **argv) {
                 (unsigned)COOK_TORRANCE_ABI_VERSION);
         return EXIT_FAILURE;
     }
-    if (strcmp(o.scene, "spheres")) {
+    if (strcmp(o.scene, "spheres") && strcmp(o.scene, "furnace")) {
         char error[512] = "";
         if (!load_obj(o.scene, &m, error, sizeof error)) {
             fprintf(stderr, "embree_demo: %s\n", error);
@@ -990,7 +1154,8 @@ int main(int argc, char **argv) {
         } else {
             unsigned long long rays = job.primary_rays + job.shadow_rays + job.bounce_rays;
             double busy = job.embree_seconds + job.shading_seconds;
-            printf("resolution %dx%d, %d spp, %d bounces, %d threads, scene %s\n", o.width, o.height, o.spp, o.bounces, o.threads, o.scene);
+            printf("resolution %dx%d, %d spp, %d bounces, %d threads, scene %s, mode %s\n", o.width, o.height, o.spp,
+                   o.bounces, o.threads, o.scene, o.path ? "path" : "direct");
             printf("rays %llu (primary %llu, shadow %llu, reflection %llu), %.2f Mrays/s\n", rays,
                    job.primary_rays, job.shadow_rays, job.bounce_rays, (double)rays / wall * 1e-6);
             printf("shading evaluations %llu\n", job.evaluations);

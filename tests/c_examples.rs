@@ -596,3 +596,60 @@ fn basic_and_a_tiny_render_are_clean_under_valgrind() {
         );
     }
 }
+
+#[test]
+fn path_traced_furnace_shows_the_quadrature_albedo() {
+    if demo().is_none() {
+        return;
+    }
+    let args = [
+        "--scene", "furnace", "--mode", "path", "--width", "33", "--height", "33", "--spp", "1024",
+    ];
+    let picture = image::open(render("furnace-exr", &args))
+        .unwrap()
+        .to_rgb32f();
+    // The centre of the sphere is seen at normal incidence: the pixel is E(μ = 1).
+    let mut sum = 0.0f64;
+    for y in 15..18 {
+        for x in 15..18 {
+            sum += picture.get_pixel(x, y).0[1] as f64;
+        }
+    }
+    let measured = sum / 9.0;
+    // The directional albedo of the furnace material by quadrature of eval (no sampling).
+    let m = Material {
+        distribution: cook_torrance::model::Distribution::Ggx,
+        masking: cook_torrance::model::Masking::Smith,
+        fresnel: cook_torrance::model::Fresnel::One,
+        roughness: 0.5,
+        diffuse: Vec3::ZERO,
+        ..Material::DEFAULT
+    };
+    let q = 1500;
+    let mut e = 0.0f64;
+    for a in 0..q {
+        let z = (a as f64 + 0.5) / q as f64;
+        let r = (1.0 - z * z).sqrt();
+        for b in 0..q {
+            let phi = 2.0 * std::f64::consts::PI * (b as f64 + 0.5) / q as f64;
+            let l = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
+            e += model::eval(&m, Vec3::Z, l, Vec3::Z).y as f64;
+        }
+    }
+    e *= 2.0 * std::f64::consts::PI / (q * q) as f64;
+    assert!(
+        (e - 0.6878).abs() < 2e-3,
+        "quadrature {e} vs the published 0.6878"
+    );
+    eprintln!("furnace: pixel {measured:.5}, quadrature albedo {e:.5}");
+    assert!(
+        (measured - e).abs() < 0.01 * e,
+        "furnace pixel {measured}, albedo {e}"
+    );
+    // Path mode renders the default scene too.
+    let out = render(
+        "path-png",
+        &[&SMALL[..], &["--mode", "path", "--spp", "2"]].concat(),
+    );
+    assert!(image::open(out).is_ok());
+}
