@@ -391,15 +391,18 @@ static void embree_error(void *user, enum RTCError code, const char *message) {
     fprintf(stderr, "embree_demo: Embree error %d: %s\n", (int)code, message);
 }
 
-static int preset(const char *name, cook_torrance_material *m) {
-    cook_torrance_status s = cook_torrance_material_preset(name, m);
-    if (s != COOK_TORRANCE_STATUS_OK) {
-        char msg[256];
+/* Whether a cook_torrance call succeeded; if not, prints its last-error message. */
+static int ok(cook_torrance_status status) {
+    if (status != COOK_TORRANCE_STATUS_OK) {
+        char msg[512];
         cook_torrance_last_error(msg, sizeof msg);
         fprintf(stderr, "embree_demo: %s\n", msg);
-        return 0;
     }
-    return 1;
+    return status == COOK_TORRANCE_STATUS_OK;
+}
+
+static int preset(const char *name, cook_torrance_material *m) {
+    return ok(cook_torrance_material_preset(name, m));
 }
 
 /* The ground: a large quad of two triangles at y = 0, checkered by material. */
@@ -747,12 +750,7 @@ static int shade(render_job *job, tile_state *t, int count) {
             s->materials, s->material_count, t->batch_ids, t->batch_n, t->batch_l, t->batch_v, t->batch_out, batch);
         t->shading_seconds += now() - t1;
         t->evaluations += batch;
-        if (st != COOK_TORRANCE_STATUS_OK) {
-            char msg[256];
-            cook_torrance_last_error(msg, sizeof msg);
-            fprintf(stderr, "embree_demo: %s\n", msg);
-            return 0;
-        }
+        if (!ok(st)) return 0;
         for (size_t b = 0; b < batch; ++b) {
             uint32_t i = t->batch_slot[b];
             rgb c = rgb_mul(t->batch_out[b], t->batch_scale[b]);
@@ -775,7 +773,7 @@ static int bounce(render_job *job, tile_state *t, int count, rng *rngs) {
         vec3 n = t->hit_n[i], v = t->hit_v[i];
         float cos_o = fminf(1.0f, fmaxf(0.0f, dot(n, v)));
         rgb f;
-        if (cook_torrance_fresnel(m, cos_o, &f) != COOK_TORRANCE_STATUS_OK) return 0;
+        if (!ok(cook_torrance_fresnel(m, cos_o, &f))) return 0;
         rgb w = rgb_mul(rgb_mul(f, m->specular), t->throughput[i]);
         vec3 r = sub(scale(n, 2.0f * dot(n, v)), v);
         vec3 jitter = v3(rng_float(&rngs[i]) - 0.5f, rng_float(&rngs[i]) - 0.5f, rng_float(&rngs[i]) - 0.5f);
@@ -843,12 +841,7 @@ static int sample_sky(render_job *job, tile_state *t, int count, rng *rngs) {
         t->radiance[i] = rgb_add(t->radiance[i], rgb_mul(t->throughput[i], c));
     }
     t->shading_seconds += now() - t1;
-    if (st != COOK_TORRANCE_STATUS_OK) {
-        char msg[256];
-        cook_torrance_last_error(msg, sizeof msg);
-        fprintf(stderr, "embree_demo: %s\n", msg);
-    }
-    return st == COOK_TORRANCE_STATUS_OK;
+    return ok(st);
 }
 
 /* Path tracing, the next segment: the hits of a pass grouped by material, each group sampled
@@ -866,14 +859,9 @@ static int sample_brdf(render_job *job, tile_state *t, int count, rng *rngs, int
             t->batch_slot[batch++] = (uint32_t)i;
         }
         if (!batch) continue;
-        cook_torrance_status st = cook_torrance_sample_batch(&s->materials[id], t->batch_n, t->batch_v, t->batch_u,
-                                                             t->batch_samples, batch);
-        if (st != COOK_TORRANCE_STATUS_OK) {
-            char msg[256];
-            cook_torrance_last_error(msg, sizeof msg);
-            fprintf(stderr, "embree_demo: %s\n", msg);
+        if (!ok(cook_torrance_sample_batch(&s->materials[id], t->batch_n, t->batch_v, t->batch_u,
+                                           t->batch_samples, batch)))
             return 0;
-        }
         for (size_t b = 0; b < batch; ++b) {
             uint32_t i = t->batch_slot[b];
             const cook_torrance_sample_result *r = &t->batch_samples[b];
@@ -1146,12 +1134,7 @@ int main(int argc, char **argv) {
     if (wall > 1.0) fprintf(stderr, "\rembree_demo: rendering 100%%\n");
 
     if (!job.failed) {
-        cook_torrance_status st = cook_torrance_image_write(o.out, job.image, (uint32_t)o.width, (uint32_t)o.height, o.exposure);
-        if (st != COOK_TORRANCE_STATUS_OK) {
-            char msg[512];
-            cook_torrance_last_error(msg, sizeof msg);
-            fprintf(stderr, "embree_demo: %s\n", msg);
-        } else {
+        if (ok(cook_torrance_image_write(o.out, job.image, (uint32_t)o.width, (uint32_t)o.height, o.exposure))) {
             unsigned long long rays = job.primary_rays + job.shadow_rays + job.bounce_rays;
             double busy = job.embree_seconds + job.shading_seconds;
             printf("resolution %dx%d, %d spp, %d bounces, %d threads, scene %s, mode %s\n", o.width, o.height, o.spp,

@@ -131,7 +131,7 @@ pub fn write(
     }
     let scale = exposure.exp2();
     let temporary = temporary_path(path);
-    let result = encode(&temporary, format, rgb, width, height, scale).and_then(|()| {
+    let result = encode(&temporary, path, format, rgb, width, height, scale).and_then(|()| {
         std::fs::rename(&temporary, path).map_err(|e| PictureError::Io(path.into(), e))
     });
     if result.is_err() {
@@ -141,15 +141,17 @@ pub fn write(
     result
 }
 
+/// Writes the picture to `temporary`; errors name `destination`, the file the caller asked for.
 fn encode(
     temporary: &Path,
+    destination: &Path,
     format: ImageFormat,
     rgb: &[f32],
     width: u32,
     height: u32,
     scale: f32,
 ) -> Result<(), PictureError> {
-    let io_error = |e| PictureError::Io(temporary.into(), e);
+    let io_error = |e| PictureError::Io(destination.into(), e);
     let mut file = BufWriter::new(File::create(temporary).map_err(io_error)?);
     let encoded = if format == ImageFormat::Png {
         let bytes: Vec<u8> = rgb.iter().map(|&x| to_srgb8(x, scale)).collect();

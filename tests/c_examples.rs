@@ -625,18 +625,7 @@ fn path_traced_furnace_shows_the_quadrature_albedo() {
         diffuse: Vec3::ZERO,
         ..Material::DEFAULT
     };
-    let q = 1500;
-    let mut e = 0.0f64;
-    for a in 0..q {
-        let z = (a as f64 + 0.5) / q as f64;
-        let r = (1.0 - z * z).sqrt();
-        for b in 0..q {
-            let phi = 2.0 * std::f64::consts::PI * (b as f64 + 0.5) / q as f64;
-            let l = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
-            e += model::eval(&m, Vec3::Z, l, Vec3::Z).y as f64;
-        }
-    }
-    e *= 2.0 * std::f64::consts::PI / (q * q) as f64;
+    let e = support::quadrature::albedo(&m, Vec3::Z, 1500);
     assert!(
         (e - 0.6878).abs() < 2e-3,
         "quadrature {e} vs the published 0.6878"

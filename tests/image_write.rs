@@ -203,6 +203,10 @@ fn unwritable_paths_give_io_with_the_system_message_and_leave_nothing() {
             message.contains("cannot write") && message.contains(os_message),
             "{message}"
         );
+        assert!(
+            message.contains(path.to_str().unwrap()),
+            "names the file asked for: {message}"
+        );
     }
     assert_eq!(
         entries(&dir),

@@ -259,19 +259,7 @@ fn monte_carlo_albedo_matches_a_quadrature_of_eval() {
         }
         let mean = sum / n as f64;
         let sigma = ((sum2 / n as f64 - mean * mean) / n as f64).sqrt();
-        // Quadrature over the hemisphere, uniform in (cos θ, φ).
-        let q = 1200;
-        let mut e = 0.0;
-        for a in 0..q {
-            let z = (a as f64 + 0.5) / q as f64;
-            let r = (1.0 - z * z).sqrt();
-            for b in 0..q {
-                let phi = 2.0 * std::f64::consts::PI * (b as f64 + 0.5) / q as f64;
-                let l = Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32);
-                e += model::eval(&m, Vec3::Z, l, v).y as f64;
-            }
-        }
-        e *= 2.0 * std::f64::consts::PI / (q * q) as f64;
+        let e = support::quadrature::albedo(&m, v, 1200);
         assert!(
             (mean - e).abs() <= 3.0 * sigma + 2e-3 * e,
             "{m:?} at {deg}°: MC {mean} ± {sigma}, quadrature {e}"

@@ -6,6 +6,7 @@
 pub mod c;
 pub mod chi2;
 pub mod combinations;
+pub mod quadrature;
 pub mod reference;
 pub mod rng;
 pub mod soa;
