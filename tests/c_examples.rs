@@ -93,6 +93,14 @@ fn check_basic(stdout: &str) {
     assert_eq!(lines.len(), 9);
 }
 
+/// Runs the `basic` (and, with Embree, the `embree_demo`) built into `dir`.
+fn check_built_examples(dir: &Path, embree: bool) {
+    check_basic(&run_with_prefix(&dir.join("basic"), &[]));
+    if embree {
+        check_demo_runs(&dir.join("embree_demo"), dir);
+    }
+}
+
 fn check_demo_runs(exe: &Path, dir: &Path) {
     let out = dir.join("tiny.png");
     let stdout = run_with_prefix(
@@ -129,13 +137,10 @@ fn examples_build_with_pkg_config_shared_and_static() {
             make.arg(dir.join("embree_demo"));
         }
         c::run_ok(&mut make);
-        check_basic(&run_with_prefix(&dir.join("basic"), &[]));
+        check_built_examples(&dir, embree);
         let dynamic =
             c::run_ok(Command::new("ldd").arg(dir.join("basic"))).contains("libcook_torrance.so.0");
         assert_eq!(dynamic, !static_link, "linked as asked");
-        if embree {
-            check_demo_runs(&dir.join("embree_demo"), &dir);
-        }
     }
 }
 
@@ -160,10 +165,7 @@ fn examples_build_with_cmake_shared_and_static() {
                 )),
         );
         c::run_ok(Command::new("cmake").arg("--build").arg(&dir));
-        check_basic(&run_with_prefix(&dir.join("basic"), &[]));
-        if embree {
-            check_demo_runs(&dir.join("embree_demo"), &dir);
-        }
+        check_built_examples(&dir, embree);
     }
 }
 

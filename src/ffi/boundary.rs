@@ -1,8 +1,9 @@
 //! The panic boundary and the checks every pointer goes through before it is dereferenced.
 
 use super::error::{self, Failure, Place};
-use super::types::{cook_torrance_material, cook_torrance_status};
-use crate::model::{Distribution, Flags, Form, Fresnel, Masking, Material};
+use super::types::{cook_torrance_material, cook_torrance_status, cook_torrance_vec3};
+use crate::model::{Distribution, Flags, Form, Fresnel, Masking, Material, is_valid_direction};
+use glam::Vec3;
 use std::mem::{align_of, size_of};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -151,6 +152,23 @@ pub(crate) unsafe fn slice<'a, T>(ptr: *const T, count: usize) -> &'a [T] {
 pub(crate) unsafe fn slice_mut<'a, T>(ptr: *mut T, count: usize) -> &'a mut [T] {
     // SAFETY: as for `slice`; no other slice of this call aliases it.
     unsafe { std::slice::from_raw_parts_mut(ptr, count) }
+}
+
+/// The name of the first zero or non-finite vector of `vectors`, if any.
+pub(crate) fn first_invalid_direction(
+    vectors: &[(&'static str, cook_torrance_vec3)],
+) -> Option<&'static str> {
+    vectors
+        .iter()
+        .find(|(_, w)| !is_valid_direction(Vec3::from(*w)))
+        .map(|(name, _)| *name)
+}
+
+/// `Failure::Direction` naming the first zero or non-finite vector of `vectors`.
+pub(crate) fn check_directions(
+    vectors: &[(&'static str, cook_torrance_vec3)],
+) -> Result<(), Failure> {
+    first_invalid_direction(vectors).map_or(Ok(()), |name| Err(Failure::Direction(name)))
 }
 
 /// The model's view of a C material, after checking its enumerations, flags and ranges.

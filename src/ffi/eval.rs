@@ -1,7 +1,8 @@
 //! Evaluation: one direction pair, its factors, and the three batch layouts.
 
 use super::boundary::{
-    Span, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span, try_out, try_ref,
+    Span, check_directions, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span,
+    try_out, try_ref,
 };
 use super::error::{Failure, Place};
 use super::types::{
@@ -20,13 +21,13 @@ fn geometry(
     l: cook_torrance_vec3,
     v: cook_torrance_vec3,
 ) -> Result<Geometry, Failure> {
-    let (n, l, v) = (Vec3::from(n), Vec3::from(l), Vec3::from(v));
-    for (name, w) in [("n", n), ("l", l), ("v", v)] {
-        if !model::is_valid_direction(w) {
-            return Err(Failure::Direction(name));
-        }
-    }
-    Geometry::new(n, l, v, m.two_sided()).ok_or(Failure::Direction("n"))
+    check_directions(&[("n", n), ("l", l), ("v", v)])?;
+    Ok(Geometry::from_directions(
+        n.into(),
+        l.into(),
+        v.into(),
+        m.two_sided(),
+    ))
 }
 
 /// Evaluates material `*m` for normal `n`, light direction `l` and view direction `v` and

@@ -1,27 +1,16 @@
 //! Importance sampling and its density.
 
 use super::boundary::{
-    Span, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span, try_out, try_ref,
+    Span, check_directions, ensure_disjoint, ffi_boundary, first_invalid_direction, material,
+    slice, slice_mut, span, try_out, try_ref,
 };
 use super::error::{Failure, Place};
 use super::types::{
     cook_torrance_material, cook_torrance_sample_result, cook_torrance_status, cook_torrance_vec3,
 };
 use crate::batch::InvalidElements;
-use crate::model::{self, is_valid_direction};
-use glam::Vec3;
+use crate::model;
 use std::os::raw::c_float;
-
-/// `Failure::Direction` for the first invalid vector of `vectors`.
-fn check_directions(vectors: &[(&'static str, cook_torrance_vec3)]) -> Result<(), Failure> {
-    match vectors
-        .iter()
-        .find(|(_, w)| !is_valid_direction(Vec3::from(*w)))
-    {
-        Some((name, _)) => Err(Failure::Direction(name)),
-        None => Ok(()),
-    }
-}
 
 /// Whether every number of `u` is in [0, 1].
 fn unit_numbers(u: &[f32]) -> bool {
@@ -143,10 +132,7 @@ pub unsafe extern "C" fn cook_torrance_sample_batch(
         let mut invalid: Option<InvalidElements> = None;
         for (i, o) in out.iter_mut().enumerate() {
             let ui = [u[3 * i], u[3 * i + 1], u[3 * i + 2]];
-            let bad = [("n", n[i]), ("v", v[i])]
-                .into_iter()
-                .find(|(_, w)| !is_valid_direction(Vec3::from(*w)))
-                .map(|(name, _)| name)
+            let bad = first_invalid_direction(&[("n", n[i]), ("v", v[i])])
                 .or_else(|| (!unit_numbers(&ui)).then_some("u"));
             *o = match bad {
                 None => model::sample(m, n[i].into(), v[i].into(), ui).into(),
