@@ -1,16 +1,18 @@
 //! The vectorized kernels: every instruction-set path this CPU supports gives, bit for bit,
-//! what the scalar model gives, for every form × distribution × masking × Fresnel, with the
-//! tails of lengths that are not a multiple of any vector width; and the branch-free
-//! `exp`/`ln`/`ln_1p` that make vectorization possible are accurate.
+//! what the scalar model gives, for every form × distribution × masking × Fresnel (grey and
+//! coloured indices), in both layouts, with the tails of lengths that are not a multiple of any
+//! vector width; and the branch-free `exp`/`ln`/`ln_1p` that make vectorization possible are
+//! accurate.
 
 mod support;
 
-use cook_torrance::batch::kernel::{self, Isa};
+use cook_torrance::batch::kernel::{self, Directions, Isa, Values};
 use cook_torrance::model::math::{EXP_FLUSH, exp, ln, ln_1p};
 use cook_torrance::model::{self, Flags, Material};
 use glam::Vec3;
 use support::reference as r;
 use support::rng::Rng;
+use support::soa::{slices, slices_mut, split_vec3};
 
 fn materials() -> Vec<Material> {
     support::combinations::all()
@@ -28,8 +30,17 @@ fn materials() -> Vec<Material> {
             roughness: 0.05 + 0.01 * (k % 40) as f32,
             roughness2: 0.6,
             weight2: if k % 2 == 0 { 0.0 } else { 0.3 },
-            eta: Vec3::new(0.2, 1.5, 2.4),
-            k: Vec3::new(3.0, 0.0, 1.0),
+            // Every other material has a grey index, which gets kernels of its own.
+            eta: if k % 4 < 2 {
+                Vec3::new(0.2, 1.5, 2.4)
+            } else {
+                Vec3::splat(1.7)
+            },
+            k: if k % 4 < 2 {
+                Vec3::new(3.0, 0.0, 1.0)
+            } else {
+                Vec3::splat(0.4)
+            },
             ..Material::DEFAULT
         })
         .collect()
@@ -64,16 +75,30 @@ fn every_supported_path_equals_the_scalar_model_bit_for_bit() {
             .collect();
         for &isa in &supported {
             for len in [count, 1, 7, 17, 33] {
-                let mut out = vec![Vec3::splat(-1.0); len];
                 let k = kernel::select(isa, &m);
-                let invalid = unsafe { k(&m, &n[..len], &l[..len], &v[..len], &mut out) };
-                assert_eq!(invalid, (0..len).filter(|i| [5, 700].contains(i)).count());
+                let (n, l, v) = (&n[..len], &l[..len], &v[..len]);
+                let mut out = vec![Vec3::splat(-1.0); len];
+                let aos = Directions::Aos { n, l, v };
+                let invalid = unsafe { k(&m, aos, Values::Aos(&mut out)) };
+                let (sn, sl, sv) = (split_vec3(n), split_vec3(l), split_vec3(v));
+                let mut rgb = split_vec3(&vec![Vec3::splat(-1.0); len]);
+                let soa = Directions::Soa {
+                    n: slices(&sn),
+                    l: slices(&sl),
+                    v: slices(&sv),
+                };
+                let soa_invalid = unsafe { k(&m, soa, Values::Soa(slices_mut(&mut rgb))) };
+                let want_invalid = (0..len).filter(|i| [5, 700].contains(i)).count();
+                assert_eq!((invalid, soa_invalid), (want_invalid, want_invalid));
                 for i in 0..len {
+                    let want = want[i].to_array().map(f32::to_bits);
                     assert_eq!(
                         out[i].to_array().map(f32::to_bits),
-                        want[i].to_array().map(f32::to_bits),
+                        want,
                         "{isa:?} {m:?} element {i}"
                     );
+                    let soa = [rgb[0][i], rgb[1][i], rgb[2][i]].map(f32::to_bits);
+                    assert_eq!(soa, want, "SoA, {isa:?} {m:?} element {i}");
                 }
             }
         }

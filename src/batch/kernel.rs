@@ -8,8 +8,10 @@
 //! What makes that loop vectorizable is in the model too: branch-free `exp`, `ln` and `erfc`
 //! ([`crate::model::math`]) instead of calls into libm, and guards written as selects.
 
+use super::{RgbSlicesMut, Vec3Slices};
 use crate::model::{
-    Distribution, Form, Fresnel, Geometry, Masking, Material, eval_geometry, is_valid_direction,
+    Distribution, Form, Fresnel, Geometry, Masking, Material, eval_geometry_channels, is_grey,
+    is_valid_direction,
 };
 use glam::Vec3;
 use std::sync::OnceLock;
@@ -84,8 +86,118 @@ pub fn active() -> Isa {
 }
 
 /// A kernel: evaluates every element, sets the invalid ones (zero or non-finite vectors) to
-/// zero, and returns how many there were. The four slices have one length.
-pub type Kernel = unsafe fn(&Material, &[Vec3], &[Vec3], &[Vec3], &mut [Vec3]) -> usize;
+/// zero, and returns how many there were. The directions and the values have one length.
+pub type Kernel = unsafe fn(&Material, Directions<'_>, Values<'_>) -> usize;
+
+/// The directions of a batch, in either layout.
+#[derive(Clone, Copy, Debug)]
+pub enum Directions<'a> {
+    /// Arrays of structures: `n[i]`, `l[i]`, `v[i]`.
+    Aos {
+        /// Normals.
+        n: &'a [Vec3],
+        /// Directions towards the light.
+        l: &'a [Vec3],
+        /// Directions towards the viewer.
+        v: &'a [Vec3],
+    },
+    /// Structures of arrays: `n.x[i]`, …
+    Soa {
+        /// Normals.
+        n: Vec3Slices<'a>,
+        /// Directions towards the light.
+        l: Vec3Slices<'a>,
+        /// Directions towards the viewer.
+        v: Vec3Slices<'a>,
+    },
+}
+
+impl Directions<'_> {
+    /// The number of elements.
+    ///
+    /// # Panics
+    /// If the arrays differ in length.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        let lengths = match self {
+            Directions::Aos { n, l, v } => [n.len(), l.len(), v.len()],
+            Directions::Soa { n, l, v } => [n.len(), l.len(), v.len()],
+        };
+        assert!(
+            lengths[0] == lengths[1] && lengths[1] == lengths[2],
+            "direction arrays differ in length: {lengths:?}"
+        );
+        lengths[0]
+    }
+
+    /// Whether there are no elements.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `(n, l, v)` of element `i`.
+    #[inline]
+    #[must_use]
+    pub fn get(&self, i: usize) -> (Vec3, Vec3, Vec3) {
+        match self {
+            Directions::Aos { n, l, v } => (n[i], l[i], v[i]),
+            Directions::Soa { n, l, v } => (n.get(i), l.get(i), v.get(i)),
+        }
+    }
+}
+
+/// Where a batch's values go, in either layout.
+#[derive(Debug)]
+pub enum Values<'a> {
+    /// One RGB triple per element.
+    Aos(&'a mut [Vec3]),
+    /// One array per channel.
+    Soa(RgbSlicesMut<'a>),
+}
+
+impl Values<'_> {
+    /// The number of elements.
+    ///
+    /// # Panics
+    /// If the channel arrays differ in length.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        match self {
+            Values::Aos(out) => out.len(),
+            Values::Soa(out) => {
+                let (r, g, b) = (out.r.len(), out.g.len(), out.b.len());
+                assert!(r == g && g == b, "channel arrays differ in length");
+                r
+            }
+        }
+    }
+
+    /// Whether there are no elements.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Writes `values` to elements `start..start + values.len()`.
+    #[inline(always)]
+    fn write(&mut self, start: usize, values: &[Vec3]) {
+        let range = start..start + values.len();
+        match self {
+            Values::Aos(out) => out[range].copy_from_slice(values),
+            Values::Soa(out) => {
+                let (r, g, b) = (
+                    &mut out.r[range.clone()],
+                    &mut out.g[range.clone()],
+                    &mut out.b[range],
+                );
+                for (((rgb, r), g), b) in values.iter().zip(r).zip(g).zip(b) {
+                    (*r, *g, *b) = (rgb.x, rgb.y, rgb.z);
+                }
+            }
+        }
+    }
+}
 
 /// The kernel for `m`'s enumerations on path `isa` (which must be supported).
 #[must_use]
@@ -114,22 +226,37 @@ fn by_masking<const FORM: u32, const D: u32>(isa: Isa, m: &Material) -> Kernel {
 
 fn by_fresnel<const FORM: u32, const D: u32, const G: u32>(isa: Isa, m: &Material) -> Kernel {
     match m.fresnel {
-        Fresnel::Dielectric => by_isa::<FORM, D, G, { Fresnel::Dielectric as u32 }>(isa),
-        Fresnel::Conductor => by_isa::<FORM, D, G, { Fresnel::Conductor as u32 }>(isa),
-        Fresnel::Schlick => by_isa::<FORM, D, G, { Fresnel::Schlick as u32 }>(isa),
-        Fresnel::One => by_isa::<FORM, D, G, { Fresnel::One as u32 }>(isa),
+        Fresnel::Dielectric => by_channels::<FORM, D, G, { Fresnel::Dielectric as u32 }>(isa, m),
+        Fresnel::Conductor => by_channels::<FORM, D, G, { Fresnel::Conductor as u32 }>(isa, m),
+        Fresnel::Schlick => by_channels::<FORM, D, G, { Fresnel::Schlick as u32 }>(isa, m),
+        // F = 1 does not look at the index.
+        Fresnel::One => by_isa::<FORM, D, G, { Fresnel::One as u32 }, false>(isa),
     }
 }
 
-fn by_isa<const FORM: u32, const D: u32, const G: u32, const F: u32>(isa: Isa) -> Kernel {
+/// A grey index (the same in the three channels) gets a kernel that evaluates Fresnel once.
+fn by_channels<const FORM: u32, const D: u32, const G: u32, const F: u32>(
+    isa: Isa,
+    m: &Material,
+) -> Kernel {
+    if is_grey(m.eta, m.k) {
+        by_isa::<FORM, D, G, F, true>(isa)
+    } else {
+        by_isa::<FORM, D, G, F, false>(isa)
+    }
+}
+
+fn by_isa<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
+    isa: Isa,
+) -> Kernel {
     match isa {
-        Isa::Portable => portable::<FORM, D, G, F>,
+        Isa::Portable => portable::<FORM, D, G, F, GREY>,
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => avx2::<FORM, D, G, F>,
+        Isa::Avx2 => avx2::<FORM, D, G, F, GREY>,
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => avx512::<FORM, D, G, F>,
+        Isa::Avx512 => avx512::<FORM, D, G, F, GREY>,
         #[cfg(not(target_arch = "x86_64"))]
-        _ => portable::<FORM, D, G, F>,
+        _ => portable::<FORM, D, G, F, GREY>,
     }
 }
 
@@ -138,14 +265,18 @@ macro_rules! kernel_for {
     ($(#[$attr:meta])* $name:ident, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
-        unsafe fn $name<const FORM: u32, const D: u32, const G: u32, const F: u32>(
+        unsafe fn $name<
+            const FORM: u32,
+            const D: u32,
+            const G: u32,
+            const F: u32,
+            const GREY: bool,
+        >(
             m: &Material,
-            n: &[Vec3],
-            l: &[Vec3],
-            v: &[Vec3],
-            out: &mut [Vec3],
+            directions: Directions<'_>,
+            values: Values<'_>,
         ) -> usize {
-            run::<FORM, D, G, F>(m, n, l, v, out)
+            run::<FORM, D, G, F, GREY>(m, directions, values)
         }
     };
 }
@@ -169,12 +300,10 @@ kernel_for!(
 
 /// The loop itself, inlined into each of the three compilations.
 #[inline(always)]
-fn run<const FORM: u32, const D: u32, const G: u32, const F: u32>(
+fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
     m: &Material,
-    n: &[Vec3],
-    l: &[Vec3],
-    v: &[Vec3],
-    out: &mut [Vec3],
+    directions: Directions<'_>,
+    mut values: Values<'_>,
 ) -> usize {
     // The enumerations become constants: every `match` on them in the model folds away.
     let m = Material {
@@ -184,18 +313,137 @@ fn run<const FORM: u32, const D: u32, const G: u32, const F: u32>(
         fresnel: const_enum(Fresnel::from_u32(F)),
         ..*m
     };
-    let count = out.len();
-    let (n, l, v) = (&n[..count], &l[..count], &v[..count]);
+    let count = directions.len();
+    assert_eq!(
+        count,
+        values.len(),
+        "directions and values differ in length"
+    );
     let two_sided = m.two_sided();
     let mut invalid = 0;
-    for i in 0..count {
-        let (n, l, v) = (n[i], l[i], v[i]);
-        let valid = is_valid_direction(n) & is_valid_direction(l) & is_valid_direction(v);
-        let value = eval_geometry(&m, &Geometry::from_directions(n, l, v, two_sided)).total();
-        out[i] = if valid { value } else { Vec3::ZERO };
-        invalid += usize::from(!valid);
+    let mut block = GeometryBlock::default();
+    let mut rgb = [Vec3::ZERO; BLOCK];
+    for start in (0..count).step_by(BLOCK) {
+        let len = BLOCK.min(count - start);
+        invalid += match full_block(&directions, start) {
+            Some(FullBlock::Aos(n, l, v)) => block.fill(two_sided, |k| (n[k], l[k], v[k])),
+            Some(FullBlock::Soa(n, l, v)) => block.fill(two_sided, |k| {
+                let at = |w: &[&[f32; BLOCK]; 3]| Vec3::new(w[0][k], w[1][k], w[2][k]);
+                (at(&n), at(&l), at(&v))
+            }),
+            // The last, partial block: padded with a valid configuration (normal incidence)
+            // whose values are dropped, since a loop's scalar remainder would cost as much as a
+            // whole vector pass.
+            None => {
+                let mut padded = [(Vec3::Z, Vec3::Z, Vec3::Z); BLOCK];
+                for (k, p) in padded[..len].iter_mut().enumerate() {
+                    *p = directions.get(start + k);
+                }
+                block.fill(two_sided, |k| padded[k])
+            }
+        };
+        for (k, rgb) in rgb.iter_mut().enumerate() {
+            let value = eval_geometry_channels(&m, &block.get(k), GREY).total();
+            *rgb = if block.valid[k] { value } else { Vec3::ZERO };
+        }
+        values.write(start, &rgb[..len]);
     }
     invalid
+}
+
+/// A whole block of directions, as fixed-size arrays (so that its loops have no bounds checks).
+enum FullBlock<'a> {
+    Aos(&'a [Vec3; BLOCK], &'a [Vec3; BLOCK], &'a [Vec3; BLOCK]),
+    Soa(
+        [&'a [f32; BLOCK]; 3],
+        [&'a [f32; BLOCK]; 3],
+        [&'a [f32; BLOCK]; 3],
+    ),
+}
+
+/// The block of elements `start..start + BLOCK`, if they all exist.
+#[inline(always)]
+fn full_block<'a>(directions: &Directions<'a>, start: usize) -> Option<FullBlock<'a>> {
+    let aos = |w: &'a [Vec3]| w.get(start..start + BLOCK)?.try_into().ok();
+    let soa = |w: &Vec3Slices<'a>| -> Option<[&'a [f32; BLOCK]; 3]> {
+        let coordinate = |c: &'a [f32]| c.get(start..start + BLOCK)?.try_into().ok();
+        Some([coordinate(w.x)?, coordinate(w.y)?, coordinate(w.z)?])
+    };
+    match directions {
+        Directions::Aos { n, l, v } => Some(FullBlock::Aos(aos(n)?, aos(l)?, aos(v)?)),
+        Directions::Soa { n, l, v } => Some(FullBlock::Soa(soa(n)?, soa(l)?, soa(v)?)),
+    }
+}
+
+/// Elements per block of [`GeometryBlock`].
+const BLOCK: usize = 64;
+
+/// The geometry of up to [`BLOCK`] elements as a structure of arrays. The kernel works in two
+/// passes over a block: the geometry in f64 (8 lanes per AVX-512 vector), then the model in f32
+/// (16 lanes), each loop vectorized at its own width.
+#[derive(Clone, Copy)]
+struct GeometryBlock {
+    cos_theta_i: [f32; BLOCK],
+    cos_theta_o: [f32; BLOCK],
+    cos_theta_m: [f32; BLOCK],
+    cos_theta_d: [f32; BLOCK],
+    sin2_theta_i: [f32; BLOCK],
+    sin2_theta_o: [f32; BLOCK],
+    sin2_theta_m: [f32; BLOCK],
+    valid: [bool; BLOCK],
+}
+
+impl Default for GeometryBlock {
+    fn default() -> Self {
+        Self {
+            cos_theta_i: [0.0; BLOCK],
+            cos_theta_o: [0.0; BLOCK],
+            cos_theta_m: [0.0; BLOCK],
+            cos_theta_d: [0.0; BLOCK],
+            sin2_theta_i: [0.0; BLOCK],
+            sin2_theta_o: [0.0; BLOCK],
+            sin2_theta_m: [0.0; BLOCK],
+            valid: [false; BLOCK],
+        }
+    }
+}
+
+impl GeometryBlock {
+    /// Computes every entry from `directions(k) = (n, l, v)`; returns how many elements are
+    /// invalid.
+    #[inline(always)]
+    fn fill(&mut self, two_sided: bool, directions: impl Fn(usize) -> (Vec3, Vec3, Vec3)) -> usize {
+        let mut invalid = 0;
+        for k in 0..BLOCK {
+            let (n, l, v) = directions(k);
+            let g = Geometry::from_directions(n, l, v, two_sided);
+            self.cos_theta_i[k] = g.cos_theta_i;
+            self.cos_theta_o[k] = g.cos_theta_o;
+            self.cos_theta_m[k] = g.cos_theta_m;
+            self.cos_theta_d[k] = g.cos_theta_d;
+            self.sin2_theta_i[k] = g.sin2_theta_i;
+            self.sin2_theta_o[k] = g.sin2_theta_o;
+            self.sin2_theta_m[k] = g.sin2_theta_m;
+            let valid = is_valid_direction(n) & is_valid_direction(l) & is_valid_direction(v);
+            self.valid[k] = valid;
+            invalid += usize::from(!valid);
+        }
+        invalid
+    }
+
+    /// Entry `k`.
+    #[inline(always)]
+    fn get(&self, k: usize) -> Geometry {
+        Geometry {
+            cos_theta_i: self.cos_theta_i[k],
+            cos_theta_o: self.cos_theta_o[k],
+            cos_theta_m: self.cos_theta_m[k],
+            cos_theta_d: self.cos_theta_d[k],
+            sin2_theta_i: self.sin2_theta_i[k],
+            sin2_theta_o: self.sin2_theta_o[k],
+            sin2_theta_m: self.sin2_theta_m[k],
+        }
+    }
 }
 
 /// The enumeration of a const parameter produced by `select` from a valid value.

@@ -7,6 +7,8 @@
 
 pub mod kernel;
 
+use kernel::{Directions, Values};
+
 use crate::model::{Material, is_valid_direction};
 use glam::Vec3;
 use std::fmt;
@@ -59,14 +61,6 @@ impl Vec3Slices<'_> {
     #[inline]
     fn get(&self, i: usize) -> Vec3 {
         Vec3::new(self.x[i], self.y[i], self.z[i])
-    }
-
-    /// Copies elements `start..start + dst.len()` into `dst`.
-    #[inline]
-    fn gather(&self, start: usize, dst: &mut [Vec3]) {
-        for (k, d) in dst.iter_mut().enumerate() {
-            *d = self.get(start + k);
-        }
     }
 
     fn len(&self) -> usize {
@@ -126,33 +120,20 @@ fn report(
     })
 }
 
-/// Elements the kernels take at a time, at most (vector width × unrolling): a shorter tail is
-/// padded to this, since a loop's scalar remainder costs as much as a whole vector pass.
-const PAD: usize = 32;
-
 /// Runs the kernel for `m` on the active instruction set; returns the number of invalid
 /// elements.
 #[inline]
-fn run_kernel(m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3], out: &mut [Vec3]) -> usize {
+fn run_kernel(m: &Material, directions: Directions<'_>, values: Values<'_>) -> usize {
     let kernel = kernel::select(kernel::active(), m);
-    let body = out.len() / PAD * PAD;
-    let (out_body, out_tail) = out.split_at_mut(body);
-    // SAFETY: `active` only chooses instruction sets this CPU supports; every slice passed has
-    // the length of its `out` (the callers check that n, l, v and out agree).
-    let mut invalid = unsafe { kernel(m, &n[..body], &l[..body], &v[..body], out_body) };
-    let tail = out_tail.len();
-    if tail > 0 {
-        // Pad with a valid element (normal incidence), whose results are dropped.
-        let mut scratch = [[Vec3::Z; PAD]; 4];
-        let [sn, sl, sv, so] = &mut scratch;
-        sn[..tail].copy_from_slice(&n[body..]);
-        sl[..tail].copy_from_slice(&l[body..]);
-        sv[..tail].copy_from_slice(&v[body..]);
-        // SAFETY: as above; the four scratch arrays have one length.
-        invalid += unsafe { kernel(m, sn, sl, sv, so) };
-        out_tail.copy_from_slice(&so[..tail]);
-    }
-    invalid
+    // SAFETY: `active` only chooses instruction sets this CPU supports; the callers check that
+    // the directions and values have one length.
+    unsafe { kernel(m, directions, values) }
+}
+
+/// [`run_kernel`] on arrays of structures.
+#[inline]
+fn run_kernel_aos(m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3], out: &mut [Vec3]) -> usize {
+    run_kernel(m, Directions::Aos { n, l, v }, Values::Aos(out))
 }
 
 /// Elements handled at a time by the SoA and indexed batches (their scratch lives on the stack).
@@ -173,7 +154,7 @@ pub fn eval_aos(
     out: &mut [Vec3],
 ) -> Result<(), InvalidElements> {
     let count = assert_lengths(&[n.len(), l.len(), v.len(), out.len()]);
-    let invalid = run_kernel(m, n, l, v, out);
+    let invalid = run_kernel_aos(m, n, l, v, out);
     report(invalid, count, |i| invalid_direction(n[i], l[i], v[i]))
 }
 
@@ -199,19 +180,7 @@ pub fn eval_soa(
         out.g.len(),
         out.b.len(),
     ]);
-    let mut scratch = [[Vec3::ZERO; CHUNK]; 4];
-    let mut invalid = 0;
-    for start in (0..count).step_by(CHUNK) {
-        let len = CHUNK.min(count - start);
-        let [sn, sl, sv, so] = &mut scratch;
-        n.gather(start, &mut sn[..len]);
-        l.gather(start, &mut sl[..len]);
-        v.gather(start, &mut sv[..len]);
-        invalid += run_kernel(m, &sn[..len], &sl[..len], &sv[..len], &mut so[..len]);
-        for (k, rgb) in so[..len].iter().enumerate() {
-            (out.r[start + k], out.g[start + k], out.b[start + k]) = (rgb.x, rgb.y, rgb.z);
-        }
-    }
+    let invalid = run_kernel(m, Directions::Soa { n, l, v }, Values::Soa(out));
     report(invalid, count, |i| {
         invalid_direction(n.get(i), l.get(i), v.get(i))
     })
@@ -245,7 +214,7 @@ pub fn eval_indexed(
         let ids = &material_ids[start..end];
         if ids.iter().all(|&id| id == ids[0]) {
             invalid += match material(ids[0]) {
-                Some(m) => run_kernel(
+                Some(m) => run_kernel_aos(
                     m,
                     &n[start..end],
                     &l[start..end],
@@ -327,7 +296,7 @@ fn eval_mixed_chunk<'m>(
                     let e = start + e as usize;
                     (sn[k], sl[k], sv[k]) = (n[e], l[e], v[e]);
                 }
-                invalid += run_kernel(
+                invalid += run_kernel_aos(
                     m,
                     &sn[..run_len],
                     &sl[..run_len],

@@ -15,7 +15,7 @@
 
 use super::material::Distribution;
 use super::math::{FRAC_1_SQRT_PI, erfcx, exp, ln, ln_1p, sqr};
-use std::f32::consts::PI;
+use std::f32::consts::{FRAC_1_PI, PI};
 
 /// `exp(−x)` for `x` beyond this is below `f32`'s smallest normal: Beckmann's `D` is then zero to
 /// `f32` precision (below 1e-10 of its peak for any clamped roughness).
@@ -36,13 +36,15 @@ impl Distribution {
         let cos2_theta_m = sqr(cos_theta_m);
         match self {
             Distribution::Beckmann => {
+                // One division: r = 1/(m² cos²θ), tan²θ/m² = sin²θ·r, 1/(m² cos⁴θ) = m²r².
                 let m2 = sqr(m);
-                let x = sin2_theta_m / (cos2_theta_m * m2);
-                // Far in the tail exp underflows and 1/cos⁴ may overflow: 0 before 0·∞.
+                let r = 1.0 / (m2 * cos2_theta_m);
+                let x = sin2_theta_m * r;
+                // Far in the tail exp underflows and r² may overflow: 0 before 0·∞.
                 if x >= MAX_BECKMANN_EXPONENT {
                     return 0.0;
                 }
-                exp(-x) / (PI * m2 * sqr(cos2_theta_m))
+                exp(-x) * (m2 * sqr(r) * FRAC_1_PI)
             }
             // cos⁴θ (m² + tan²θ)² = (m² cos²θ + sin²θ)²: no tangent, finite at the horizon.
             Distribution::Ggx => {
@@ -87,8 +89,11 @@ impl Distribution {
 /// `a = cos θ/(m sin θ)`, with one `exp` for both terms.
 #[inline(always)]
 fn beckmann_lambda(m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
-    // At θ = 0, a = ∞ and both terms are exactly 0.
-    let a = cos_theta / (m * sin2_theta.sqrt());
+    // One division for a and 1/a: r = 1/(m sin θ cos θ), a = cos²θ·r, 1/a = m² sin²θ·r. At
+    // θ = 0 the floor keeps r finite: a is huge, 1/a = 0 and both terms vanish, as they should.
+    let r = 1.0 / (m * sin2_theta.sqrt() * cos_theta).max(f32::MIN_POSITIVE);
+    let a = sqr(cos_theta) * r;
+    let recip_a = sqr(m) * sin2_theta * r;
     // Λ >= 0; the difference of two nearly equal tails can round below.
-    0.5 * exp(-a * a) * (FRAC_1_SQRT_PI / a - erfcx(a)).max(0.0)
+    0.5 * exp(-a * a) * (FRAC_1_SQRT_PI * recip_a - erfcx(a)).max(0.0)
 }

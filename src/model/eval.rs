@@ -10,6 +10,7 @@
 //! | TOG 1982 | `ks·F·D_n·G / (n·v)` | `kd (n·l)/π` | `π·D_n` |
 //! | lecture | `ks·F·(π/4)·D_n·G / (n·v)` | `kd (n·l)` | `(π/4)·D_n` |
 
+use super::fresnel::is_grey;
 use super::geometry::Geometry;
 use super::material::{Form, Masking, Material};
 use glam::Vec3;
@@ -72,6 +73,14 @@ pub fn eval_terms(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
 #[inline(always)]
 #[must_use]
 pub fn eval_geometry(m: &Material, geometry: &Geometry) -> Terms {
+    eval_geometry_channels(m, geometry, is_grey(m.eta, m.k))
+}
+
+/// [`eval_geometry`], told whether `m`'s index is the same in the three channels (`grey ==
+/// is_grey(m.eta, m.k)`), as the batch kernels know once per batch.
+#[inline(always)]
+#[must_use]
+pub(crate) fn eval_geometry_channels(m: &Material, geometry: &Geometry, grey: bool) -> Terms {
     let g = geometry;
     let mut terms = Terms {
         n_dot_l: g.cos_theta_i,
@@ -91,7 +100,7 @@ pub fn eval_geometry(m: &Material, geometry: &Geometry) -> Terms {
     let lobes = Lobes::new(m, g);
     terms.d = d_scale * lobes.d;
     terms.g = lobes.g;
-    terms.f = m.fresnel.eval(g.cos_theta_d, m.eta, m.k);
+    terms.f = m.fresnel.eval_channels(g.cos_theta_d, m.eta, m.k, grey);
     terms.specular = saturate(m.specular * terms.f * (specular_scale * lobes.dg / g.cos_theta_o));
     terms.diffuse = saturate(m.diffuse * (diffuse_scale * g.cos_theta_i));
     terms

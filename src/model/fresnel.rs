@@ -21,9 +21,21 @@ impl Fresnel {
     #[inline(always)]
     #[must_use]
     pub fn eval(self, cos_theta: f32, eta: Vec3, k: Vec3) -> Vec3 {
+        self.eval_channels(cos_theta, eta, k, is_grey(eta, k))
+    }
+
+    /// [`Fresnel::eval`], told whether the three channels share one index (`grey ==
+    /// is_grey(eta, k)`, which the caller may know once for many evaluations): then `F` is
+    /// evaluated once, with the same result.
+    #[inline(always)]
+    #[must_use]
+    pub(crate) fn eval_channels(self, cos_theta: f32, eta: Vec3, k: Vec3, grey: bool) -> Vec3 {
         let eta = eta.clamp(Vec3::splat(MIN_INDEX), Vec3::splat(MAX_INDEX));
         let k = k.clamp(Vec3::ZERO, Vec3::splat(MAX_INDEX));
         let per_channel = |f: fn(f32, f32, f32) -> f32| {
+            if grey {
+                return Vec3::splat(f(cos_theta, eta.x, k.x));
+            }
             Vec3::new(
                 f(cos_theta, eta.x, k.x),
                 f(cos_theta, eta.y, k.y),
@@ -37,6 +49,13 @@ impl Fresnel {
             Fresnel::One => Vec3::ONE,
         }
     }
+}
+
+/// Whether the index `eta + i k` is the same in the three channels.
+#[inline(always)]
+#[must_use]
+pub fn is_grey(eta: Vec3, k: Vec3) -> bool {
+    eta.x == eta.y && eta.y == eta.z && k.x == k.y && k.y == k.z
 }
 
 /// `F0 = ((η−1)² + k²)/((η+1)² + k²)`, the reflectance at normal incidence.
@@ -56,11 +75,14 @@ pub fn dielectric(c: f32, eta: f32) -> f32 {
     if g2 <= 0.0 {
         return 1.0; // total internal reflection
     }
-    let g_plus_c = g2.sqrt() + c;
-    // g − c = (g² − c²)/(g + c) without the cancellation of a subtraction.
-    let g_minus_c = eta2_minus_1 / g_plus_c;
-    let a = sqr(c * g_plus_c - 1.0) / sqr(c * g_minus_c + 1.0);
-    0.5 * sqr(g_minus_c / g_plus_c) * (1.0 + a)
+    // With p = g + c and g − c = (η² − 1)/p (no cancellation of a subtraction), and
+    // q = p·[c(g − c) + 1] = c(η² − 1) + p, the term is ½ (η² − 1)² (q² + [cp − 1]² p²)/(p⁴q²):
+    // positive sums and products, one division.
+    let p = g2.sqrt() + c;
+    let q = c * eta2_minus_1 + p;
+    let p2 = sqr(p);
+    let numerator = sqr(eta2_minus_1) * (sqr(q) + sqr(c * p - 1.0) * p2);
+    0.5 * numerator / (sqr(p2) * sqr(q))
 }
 
 /// The exact conductor Fresnel term for the complex index `ñ = η + i k`.
@@ -93,7 +115,9 @@ pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
     let c_plus_w = sqr(c + a) + sqr(b);
     let n2c_plus_w = sqr((u + 1.0) * c + a) + sqr(two_eta_k * c + b);
     let brewster = sqr((u + 2.0) * c2 - 1.0) + sqr(two_eta_k * c2);
-    0.5 * (sqr(u) + sqr(two_eta_k)) * (1.0 / sqr(c_plus_w) + brewster / sqr(n2c_plus_w))
+    // s·p stays below 1e38 for the clamped indices (|ñ²| <= 2e6).
+    let (s, p) = (sqr(c_plus_w), sqr(n2c_plus_w));
+    0.5 * (sqr(u) + sqr(two_eta_k)) * ((p + brewster * s) / (s * p))
 }
 
 /// Schlick's approximation with reflectance `f0` at normal incidence.

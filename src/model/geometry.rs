@@ -1,11 +1,12 @@
 //! The local geometry of one evaluation: the cosines and sines the formulas need.
 //!
-//! Directions arrive in any frame and need not be unit length. Normalization, dot and cross
-//! products are done in `f64`, then rounded once to `f32`: `n·v` of a grazing direction and
-//! `sin²θ_m` of a half vector close to `n` would otherwise lose most of their digits to
-//! cancellation, and the grazing and sharp-highlight values with them.
+//! Directions arrive in any frame and need not be unit length. The three dot products and the
+//! three lengths are formed in `f64`, where products of `f32` numbers are exact, and every
+//! cosine is rounded once to `f32`: `n·v` of a grazing direction keeps its relative precision,
+//! and the cosine of a half vector close to `n` its absolute precision (about 1e-15), which is
+//! what a sharp highlight's `tan²θ_m/m²` needs.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 
 /// Cosines and squared sines of the angles of one configuration, in the notation of pbrt:
 /// `θ_i` is the angle of `l` (incident, towards the light), `θ_o` that of `v` (outgoing, towards
@@ -52,38 +53,43 @@ impl Geometry {
     #[must_use]
     pub fn from_directions(n: Vec3, l: Vec3, v: Vec3, two_sided: bool) -> Self {
         let (n, l, v) = (n.as_dvec3(), l.as_dvec3(), v.as_dvec3());
-        // Products of f32 values are exact in f64; every finite f32 vector squares without
-        // overflow or underflow there.
-        let n = if two_sided && n.dot(v) < 0.0 { -n } else { n };
-        let r_n = recip_sqrt(n.length_squared());
-        let l = l * recip_sqrt(l.length_squared());
-        let v = v * recip_sqrt(v.length_squared());
-        let h = l + v;
-        let h_h = h.length_squared();
-        // l = −v has no half vector: |h| = 0.
-        let has_half = h_h > 0.0;
+        // Products of f32 values are exact in f64 and every finite f32 vector squares without
+        // overflow or underflow there, so the dots below are accurate to a few f64 ulps of
+        // |a||b|: grazing cosines keep their relative precision. No vector is normalized; the
+        // half vector enters only through |h|² = |l̂ + v̂|² = 2 (1 + l̂·v̂).
+        let (r_n, r_l, r_v) = (
+            recip_sqrt(n.length_squared()),
+            recip_sqrt(l.length_squared()),
+            recip_sqrt(v.length_squared()),
+        );
+        let cos_theta_i = n.dot(l) * (r_n * r_l);
+        let cos_theta_o = n.dot(v) * (r_n * r_v);
+        let cos_theta_lv = l.dot(v) * (r_l * r_v);
+        // Two-sided: n → −n when v is behind it.
+        let flip = if two_sided && cos_theta_o < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        let (cos_theta_i, cos_theta_o) = (flip * cos_theta_i, flip * cos_theta_o);
+        // 1 + l̂·v̂ >= 0 up to rounding; l = −v has no half vector (|h| = 0).
+        let one_plus_lv = (1.0 + cos_theta_lv).max(0.0);
+        let has_half = one_plus_lv > 0.0;
+        let h_h = 2.0 * one_plus_lv;
         let r_h = recip_sqrt(h_h);
-        let (r_n2, r_nh) = (r_n * r_n, r_n * r_h);
+        // n̂·h = n̂·l̂ + n̂·v̂ and v̂·h = 1 + l̂·v̂ = |h|²/2.
+        let cos_theta_m = ((cos_theta_i + cos_theta_o) * r_h).clamp(-1.0, 1.0);
+        let cos_theta_d = (0.5 * h_h * r_h).min(1.0);
+        let (cos_theta_i, cos_theta_o) =
+            (cos_theta_i.clamp(-1.0, 1.0), cos_theta_o.clamp(-1.0, 1.0));
         Self {
-            cos_theta_i: (n.dot(l) * r_n).clamp(-1.0, 1.0) as f32,
-            cos_theta_o: (n.dot(v) * r_n).clamp(-1.0, 1.0) as f32,
-            cos_theta_m: if has_half {
-                (n.dot(h) * r_nh).clamp(-1.0, 1.0) as f32
-            } else {
-                0.0
-            },
-            cos_theta_d: if has_half {
-                (v.dot(h) * r_h).clamp(-1.0, 1.0) as f32
-            } else {
-                0.0
-            },
-            sin2_theta_i: sin2(n.cross(l), r_n2),
-            sin2_theta_o: sin2(n.cross(v), r_n2),
-            sin2_theta_m: if has_half {
-                sin2(n.cross(h), r_nh * r_nh)
-            } else {
-                1.0
-            },
+            cos_theta_i: cos_theta_i as f32,
+            cos_theta_o: cos_theta_o as f32,
+            cos_theta_m: if has_half { cos_theta_m as f32 } else { 0.0 },
+            cos_theta_d: if has_half { cos_theta_d as f32 } else { 0.0 },
+            sin2_theta_i: sin2(cos_theta_i),
+            sin2_theta_o: sin2(cos_theta_o),
+            sin2_theta_m: if has_half { sin2(cos_theta_m) } else { 1.0 },
         }
     }
 
@@ -99,23 +105,26 @@ impl Geometry {
     }
 }
 
-/// `sin²` of the angle between two vectors from their cross product `x` and `1/(|a|²|b|²)`:
-/// unlike `1 − cos²` it keeps its relative precision when the vectors are nearly parallel.
+/// `sin²θ = (1 − cos θ)(1 + cos θ)` from an f64 cosine, rounded to f32. The cosine's absolute
+/// error (a few 1e-16) makes an absolute error of about 1e-15 here; near θ = 0 every formula
+/// divides `sin²θ` by `m² >= 1e-8` at most, so the relative error of a result stays below 1e-7.
 #[inline(always)]
-fn sin2(x: DVec3, r2: f64) -> f32 {
-    (x.length_squared() * r2).min(1.0) as f32
+fn sin2(cos_theta: f64) -> f32 {
+    ((1.0 - cos_theta) * (1.0 + cos_theta)) as f32
 }
 
-/// `1/√x` for a normal `x > 0` to f64 precision without a division or square root in f64
-/// (which vectorize at a quarter of the speed of f32's): `x = m·4^j` with `m` in [1, 4), an f32
-/// estimate `1/√m`, one Newton step in f64 (relative error 1.5ε² ≈ 2e-14), times `2^−j`.
-/// Exponents come from the bits, so any magnitude an f32 vector can square to works.
+/// `1/√x` for a normal `x > 0` to f64 precision using only multiplications (f64 division and
+/// square root vectorize at a fraction of the speed). The exponent-halving bit estimate has
+/// `|x r² − 1| < 0.07` for every normal `x`; one third-order step (`r(1 + e/2 + 3e²/8)`,
+/// `e = 1 − x r²`) brings that to 2e-4, two Newton steps to 3e-8 and then 1.2e-15. Any
+/// magnitude an f32 vector can square to is normal in f64.
 #[inline(always)]
 fn recip_sqrt(x: f64) -> f64 {
-    let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
-    let j = e >> 1;
-    let m = x * f64::from_bits(((1023 - 2 * j) as u64) << 52);
-    let r = f64::from(1.0 / (m as f32).sqrt());
-    let r = r * (1.5 - 0.5 * m * r * r);
-    r * f64::from_bits(((1023 - j) as u64) << 52)
+    const MAGIC: u64 = 0x5fe6_eb50_c7b5_37a9;
+    let r = f64::from_bits(MAGIC - (x.to_bits() >> 1));
+    let e = 1.0 - x * r * r;
+    let r = r + r * e * (0.5 + 0.375 * e);
+    let half_x = 0.5 * x;
+    let newton = |r: f64| r * (1.5 - half_x * r * r);
+    newton(newton(r))
 }

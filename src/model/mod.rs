@@ -14,7 +14,9 @@ pub mod math;
 pub mod presets;
 pub mod sample;
 
+pub(crate) use eval::eval_geometry_channels;
 pub use eval::{Terms, eval, eval_geometry, eval_terms};
+pub use fresnel::is_grey;
 pub use geometry::{Geometry, is_valid_direction};
 pub use material::{Distribution, Flags, Form, Fresnel, Masking, Material, MaterialError};
 pub use presets::{PRESETS, Preset};

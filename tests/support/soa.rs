@@ -29,3 +29,27 @@ pub fn outputs(o: &mut [Vec<f32>; 3]) -> cook_torrance_rgb_soa {
         b: b.as_mut_ptr(),
     }
 }
+
+/// The x, y and z coordinates of Rust vectors, as three arrays.
+pub fn split_vec3(w: &[glam::Vec3]) -> [Vec<f32>; 3] {
+    [
+        w.iter().map(|p| p.x).collect(),
+        w.iter().map(|p| p.y).collect(),
+        w.iter().map(|p| p.z).collect(),
+    ]
+}
+
+/// The batch view of three coordinate arrays.
+pub fn slices(a: &[Vec<f32>; 3]) -> cook_torrance::batch::Vec3Slices<'_> {
+    cook_torrance::batch::Vec3Slices {
+        x: &a[0],
+        y: &a[1],
+        z: &a[2],
+    }
+}
+
+/// The batch view of three output arrays.
+pub fn slices_mut(a: &mut [Vec<f32>; 3]) -> cook_torrance::batch::RgbSlicesMut<'_> {
+    let [r, g, b] = a;
+    cook_torrance::batch::RgbSlicesMut { r, g, b }
+}
