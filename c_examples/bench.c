@@ -128,9 +128,14 @@ static batch make_batch(size_t count) {
         b.lx[i] = b.l[i].x; b.ly[i] = b.l[i].y; b.lz[i] = b.l[i].z;
         b.vx[i] = b.v[i].x; b.vy[i] = b.v[i].y; b.vz[i] = b.v[i].z;
         b.random_ids[i] = (uint32_t)(uniform() * MATERIALS) % MATERIALS;
-        b.sorted_ids[i] = (uint32_t)(i * MATERIALS / count);
     }
     return b;
+}
+
+/* Sorted ids for a job of `count` elements: each of the MATERIALS ids on one run of count/MATERIALS
+   (the order in which UNIFORM_MIX evaluates them). */
+static void sort_ids_for(batch *b, size_t count) {
+    for (size_t i = 0; i < count; ++i) b->sorted_ids[i] = (uint32_t)(i * MATERIALS / count);
 }
 
 static void free_batch(batch *b) {
@@ -142,9 +147,10 @@ static void free_batch(batch *b) {
 
 /* ---- What is timed. -------------------------------------------------------------------- */
 
-typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, PLAIN_C, SAMPLE_CALL, SAMPLE_BATCH } entry;
+typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, UNIFORM_MIX, PLAIN_C, SAMPLE_CALL, SAMPLE_BATCH } entry;
 static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids",
-                                          "indexed, sorted ids", "plain C", "per-call sample", "sample batch"};
+                                          "indexed, sorted ids", "AoS, 1 batch per id", "plain C",
+                                          "per-call sample", "sample batch"};
 
 typedef struct {
     const cook_torrance_material *m;
@@ -173,6 +179,11 @@ static void run_once(const job *j) {
     case INDEXED_SORTED:
         s = cook_torrance_eval_batch_indexed(j->materials, MATERIALS, j->e == INDEXED_RANDOM ? b->random_ids : b->sorted_ids,
                                              b->n, b->l, b->v, b->out, j->count);
+        break;
+    case UNIFORM_MIX: /* the reference of the indexed entries: the same 8 materials, each as a uniform AoS batch */
+        for (size_t k = 0, per = j->count / MATERIALS; k < MATERIALS && s == COOK_TORRANCE_STATUS_OK; ++k)
+            s = cook_torrance_eval_batch(&j->materials[k], b->n + k * per, b->l + k * per, b->v + k * per,
+                                         b->out + k * per, per);
         break;
     case SAMPLE_CALL:
         for (size_t i = 0; i < j->count && s == COOK_TORRANCE_STATUS_OK; ++i)
@@ -313,12 +324,14 @@ int main(int argc, char **argv) {
         const char *name = is_mixed ? "8 mixed materials (presets)" : mats[mi].name;
         const cook_torrance_material *m = is_mixed ? &mixed[0] : mats[mi].m;
         entry entries_single[] = {PER_CALL, AOS, SOA};
-        entry entries_mixed[] = {INDEXED_SORTED, INDEXED_RANDOM};
+        entry entries_mixed[] = {UNIFORM_MIX, INDEXED_SORTED, INDEXED_RANDOM};
         entry *entries = is_mixed ? entries_mixed : entries_single;
-        int n_entries = is_mixed ? 2 : 3;
+        int n_entries = 3;
         for (size_t si = quick ? 1 : 0; si < (quick ? 2u : 3u); ++si) {
             /* The plain C baseline for this material and size, measured in this run. */
             job plain = {m, mixed, PLAIN_C, &big, sizes[si]};
+            sort_ids_for(&pair[0], sizes[si]);
+            sort_ids_for(&pair[1], sizes[si]);
             double base = measure(&plain, pair, 1);
             for (int ei = 0; ei < n_entries; ++ei) {
                 for (int threads = 1; threads <= (quick ? 1 : 2); ++threads) {

@@ -110,6 +110,17 @@ pub enum Directions<'a> {
         /// Directions towards the viewer.
         v: Vec3Slices<'a>,
     },
+    /// The elements `index[i]` of arrays of structures, in that order.
+    Gather {
+        /// Normals.
+        n: &'a [Vec3],
+        /// Directions towards the light.
+        l: &'a [Vec3],
+        /// Directions towards the viewer.
+        v: &'a [Vec3],
+        /// The elements to evaluate (each below the arrays' length).
+        index: &'a [u16],
+    },
 }
 
 impl Directions<'_> {
@@ -120,14 +131,19 @@ impl Directions<'_> {
     #[must_use]
     pub fn len(&self) -> usize {
         let lengths = match self {
-            Directions::Aos { n, l, v } => [n.len(), l.len(), v.len()],
+            Directions::Aos { n, l, v } | Directions::Gather { n, l, v, .. } => {
+                [n.len(), l.len(), v.len()]
+            }
             Directions::Soa { n, l, v } => [n.len(), l.len(), v.len()],
         };
         assert!(
             lengths[0] == lengths[1] && lengths[1] == lengths[2],
             "direction arrays differ in length: {lengths:?}"
         );
-        lengths[0]
+        match self {
+            Directions::Gather { index, .. } => index.len(),
+            _ => lengths[0],
+        }
     }
 
     /// Whether there are no elements.
@@ -136,13 +152,30 @@ impl Directions<'_> {
         self.len() == 0
     }
 
-    /// `(n, l, v)` of element `i`.
-    #[inline]
-    #[must_use]
-    pub fn get(&self, i: usize) -> (Vec3, Vec3, Vec3) {
+    /// `n`, `l` and `v` of elements `start..start + len` into the first `len` entries of
+    /// `dst[0]`, `dst[1]` and `dst[2]`.
+    #[inline(always)]
+    fn copy_to(&self, start: usize, len: usize, dst: &mut [[Vec3; BLOCK]; 3]) {
+        let range = start..start + len;
+        let [dn, dl, dv] = dst;
+        let (dn, dl, dv) = (&mut dn[..len], &mut dl[..len], &mut dv[..len]);
         match self {
-            Directions::Aos { n, l, v } => (n[i], l[i], v[i]),
-            Directions::Soa { n, l, v } => (n.get(i), l.get(i), v.get(i)),
+            Directions::Aos { n, l, v } => {
+                dn.copy_from_slice(&n[range.clone()]);
+                dl.copy_from_slice(&l[range.clone()]);
+                dv.copy_from_slice(&v[range]);
+            }
+            Directions::Soa { n, l, v } => {
+                for k in 0..len {
+                    (dn[k], dl[k], dv[k]) = (n.get(start + k), l.get(start + k), v.get(start + k));
+                }
+            }
+            Directions::Gather { n, l, v, index } => {
+                for (k, &e) in index[range].iter().enumerate() {
+                    let e = usize::from(e);
+                    (dn[k], dl[k], dv[k]) = (n[e], l[e], v[e]);
+                }
+            }
         }
     }
 }
@@ -154,6 +187,13 @@ pub enum Values<'a> {
     Aos(&'a mut [Vec3]),
     /// One array per channel.
     Soa(RgbSlicesMut<'a>),
+    /// Value `i` goes to `out[index[i]]`.
+    Scatter {
+        /// The values of every element.
+        out: &'a mut [Vec3],
+        /// Where each value goes (each below `out.len()`).
+        index: &'a [u16],
+    },
 }
 
 impl Values<'_> {
@@ -170,6 +210,7 @@ impl Values<'_> {
                 assert!(r == g && g == b, "channel arrays differ in length");
                 r
             }
+            Values::Scatter { index, .. } => index.len(),
         }
     }
 
@@ -193,6 +234,11 @@ impl Values<'_> {
                 );
                 for (((rgb, r), g), b) in values.iter().zip(r).zip(g).zip(b) {
                     (*r, *g, *b) = (rgb.x, rgb.y, rgb.z);
+                }
+            }
+            Values::Scatter { out, index } => {
+                for (rgb, &e) in values.iter().zip(&index[range]) {
+                    out[usize::from(e)] = *rgb;
                 }
             }
         }
@@ -331,15 +377,14 @@ fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bo
                 let at = |w: &[&[f32; BLOCK]; 3]| Vec3::new(w[0][k], w[1][k], w[2][k]);
                 (at(&n), at(&l), at(&v))
             }),
-            // The last, partial block: padded with a valid configuration (normal incidence)
-            // whose values are dropped, since a loop's scalar remainder would cost as much as a
-            // whole vector pass.
+            // A gathered block, or the last, partial one: copied, and padded with a valid
+            // configuration (normal incidence) whose values are dropped, since a loop's scalar
+            // remainder would cost as much as a whole vector pass.
             None => {
-                let mut padded = [(Vec3::Z, Vec3::Z, Vec3::Z); BLOCK];
-                for (k, p) in padded[..len].iter_mut().enumerate() {
-                    *p = directions.get(start + k);
-                }
-                block.fill(two_sided, |k| padded[k])
+                let mut padded = [[Vec3::Z; BLOCK]; 3];
+                directions.copy_to(start, len, &mut padded);
+                let [n, l, v] = &padded;
+                block.fill(two_sided, |k| (n[k], l[k], v[k]))
             }
         };
         for (k, rgb) in rgb.iter_mut().enumerate() {
@@ -372,11 +417,12 @@ fn full_block<'a>(directions: &Directions<'a>, start: usize) -> Option<FullBlock
     match directions {
         Directions::Aos { n, l, v } => Some(FullBlock::Aos(aos(n)?, aos(l)?, aos(v)?)),
         Directions::Soa { n, l, v } => Some(FullBlock::Soa(soa(n)?, soa(l)?, soa(v)?)),
+        Directions::Gather { .. } => None,
     }
 }
 
-/// Elements per block of [`GeometryBlock`].
-const BLOCK: usize = 64;
+/// Elements per block of [`GeometryBlock`]: batches evaluate this many elements at a time.
+pub(crate) const BLOCK: usize = 64;
 
 /// The geometry of up to [`BLOCK`] elements as a structure of arrays. The kernel works in two
 /// passes over a block: the geometry in f64 (8 lanes per AVX-512 vector), then the model in f32

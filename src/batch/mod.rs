@@ -136,8 +136,9 @@ fn run_kernel_aos(m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3], out: &mut [V
     run_kernel(m, Directions::Aos { n, l, v }, Values::Aos(out))
 }
 
-/// Elements handled at a time by the SoA and indexed batches (their scratch lives on the stack).
-const CHUNK: usize = 256;
+/// Elements an indexed batch takes at a time: a chunk of mixed ids is sorted on the stack (4 KiB
+/// of indices), and each id's run should fill whole kernel blocks.
+const CHUNK: usize = 2048;
 
 /// `out[i] = eval(m, n[i], l[i], v[i])`. `m` must be valid.
 ///
@@ -189,9 +190,10 @@ pub fn eval_soa(
 /// `out[i] = eval(materials[material_ids[i]], n[i], l[i], v[i])`; an id out of range makes the
 /// element invalid. Every material must be valid.
 ///
-/// Elements are taken `CHUNK` at a time; a chunk of one id goes to the kernel as it is, any
-/// other is sorted by id (on the stack) and each id's elements are gathered, evaluated
-/// together and scattered back, so random ids still run at vector speed.
+/// Elements are taken `CHUNK` at a time. In a chunk of long runs of one id (a single id, or
+/// sorted ids) each run goes to the kernel as it is; any other chunk is grouped by id (on the
+/// stack) and each id's elements are gathered, evaluated together and scattered back by the
+/// kernel, so random ids still run at vector speed.
 ///
 /// # Errors
 /// The invalid elements, which are set to zero while the others are evaluated.
@@ -212,23 +214,17 @@ pub fn eval_indexed(
     for start in (0..count).step_by(CHUNK) {
         let end = (start + CHUNK).min(count);
         let ids = &material_ids[start..end];
-        if ids.iter().all(|&id| id == ids[0]) {
-            invalid += match material(ids[0]) {
-                Some(m) => run_kernel_aos(
-                    m,
-                    &n[start..end],
-                    &l[start..end],
-                    &v[start..end],
-                    &mut out[start..end],
-                ),
-                None => {
-                    out[start..end].fill(Vec3::ZERO);
-                    end - start
-                }
-            };
-            continue;
-        }
-        invalid += eval_mixed_chunk(&material, ids, start, n, l, v, out);
+        let range = start..end;
+        let (n, l, v) = (&n[range.clone()], &l[range.clone()], &v[range.clone()]);
+        let out = &mut out[range];
+        // Runs of one id that fill kernel blocks on average (sorted ids, or a single id) are
+        // evaluated in place; shorter ones are grouped by id first.
+        let runs = 1 + ids.windows(2).filter(|w| w[0] != w[1]).count();
+        invalid += if runs * kernel::BLOCK <= ids.len() {
+            eval_runs(&material, ids, n, l, v, out)
+        } else {
+            eval_mixed_chunk(&material, ids, n, l, v, out)
+        };
     }
     report(invalid, count, |i| match material(material_ids[i]) {
         None => Some("material_ids"),
@@ -239,10 +235,10 @@ pub fn eval_indexed(
 /// Ids below this are grouped by a counting sort; a chunk with a larger one is sorted.
 const BUCKETS: usize = 64;
 
-/// Writes `(id, index)` for every element of `ids` into `order`, grouped by id in increasing
-/// order: a counting sort when every id is below [`BUCKETS`] (the common case of a few
-/// materials), a comparison sort otherwise.
-fn group_by_id(ids: &[u32], order: &mut [(u32, u16)]) {
+/// Writes the indices of the elements of `ids` into `order`, grouped by id in increasing order:
+/// a counting sort when every id is below [`BUCKETS`] (the common case of a few materials), a
+/// comparison sort otherwise. Neither allocates.
+fn group_by_id(ids: &[u32], order: &mut [u16]) {
     if ids.iter().all(|&id| (id as usize) < BUCKETS) {
         let mut start = [0u16; BUCKETS + 1];
         for &id in ids {
@@ -253,63 +249,83 @@ fn group_by_id(ids: &[u32], order: &mut [(u32, u16)]) {
         }
         for (k, &id) in ids.iter().enumerate() {
             let slot = &mut start[id as usize];
-            order[*slot as usize] = (id, k as u16);
+            order[*slot as usize] = k as u16;
             *slot += 1;
         }
     } else {
-        for (k, &id) in ids.iter().enumerate() {
-            order[k] = (id, k as u16);
+        for (k, e) in order.iter_mut().enumerate() {
+            *e = k as u16;
         }
-        order.sort_unstable();
+        order.sort_unstable_by_key(|&k| ids[k as usize]);
     }
 }
 
-/// One chunk of [`eval_indexed`] with several ids: sorted by id, gathered, evaluated per id,
-/// scattered back. Returns the number of invalid elements.
+/// One chunk of [`eval_indexed`] (`ids`, `n`, `l`, `v`, `out` are the chunk's), each run of
+/// one id evaluated in place. Returns the number of invalid elements.
+fn eval_runs<'m>(
+    material: &impl Fn(u32) -> Option<&'m Material>,
+    ids: &[u32],
+    n: &[Vec3],
+    l: &[Vec3],
+    v: &[Vec3],
+    out: &mut [Vec3],
+) -> usize {
+    let mut invalid = 0;
+    let mut run_start = 0;
+    while run_start < ids.len() {
+        let id = ids[run_start];
+        let run_len = ids[run_start..].iter().take_while(|&&i| i == id).count();
+        let run = run_start..run_start + run_len;
+        invalid += match material(id) {
+            Some(m) => run_kernel_aos(
+                m,
+                &n[run.clone()],
+                &l[run.clone()],
+                &v[run.clone()],
+                &mut out[run],
+            ),
+            None => {
+                out[run].fill(Vec3::ZERO);
+                run_len
+            }
+        };
+        run_start += run_len;
+    }
+    invalid
+}
+
+/// One chunk of [`eval_indexed`] with several ids (`ids`, `n`, `l`, `v`, `out` are the chunk's):
+/// its elements are grouped by id, and each id's run goes to the kernel, which gathers and
+/// scatters them a block at a time. Returns the number of invalid elements.
 fn eval_mixed_chunk<'m>(
     material: &impl Fn(u32) -> Option<&'m Material>,
     ids: &[u32],
-    start: usize,
     n: &[Vec3],
     l: &[Vec3],
     v: &[Vec3],
     out: &mut [Vec3],
 ) -> usize {
     let len = ids.len();
-    let mut order = [(0u32, 0u16); CHUNK];
+    let mut order = [0u16; CHUNK];
     let order = &mut order[..len];
     group_by_id(ids, order);
-    let mut scratch = [[Vec3::ZERO; CHUNK]; 4];
     let mut invalid = 0;
     let mut run_start = 0;
     while run_start < len {
-        let id = order[run_start].0;
+        let id = ids[order[run_start] as usize];
         let run_len = order[run_start..]
             .iter()
-            .take_while(|(i, _)| *i == id)
+            .take_while(|&&e| ids[e as usize] == id)
             .count();
-        let run = &order[run_start..run_start + run_len];
+        let index = &order[run_start..run_start + run_len];
         match material(id) {
             Some(m) => {
-                let [sn, sl, sv, so] = &mut scratch;
-                for (k, &(_, e)) in run.iter().enumerate() {
-                    let e = start + e as usize;
-                    (sn[k], sl[k], sv[k]) = (n[e], l[e], v[e]);
-                }
-                invalid += run_kernel_aos(
-                    m,
-                    &sn[..run_len],
-                    &sl[..run_len],
-                    &sv[..run_len],
-                    &mut so[..run_len],
-                );
-                for (k, &(_, e)) in run.iter().enumerate() {
-                    out[start + e as usize] = so[k];
-                }
+                let directions = Directions::Gather { n, l, v, index };
+                invalid += run_kernel(m, directions, Values::Scatter { out, index });
             }
             None => {
-                for &(_, e) in run {
-                    out[start + e as usize] = Vec3::ZERO;
+                for &e in index {
+                    out[e as usize] = Vec3::ZERO;
                 }
                 invalid += run_len;
             }

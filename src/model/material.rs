@@ -189,7 +189,19 @@ impl Material {
     ///
     /// # Errors
     /// The first field out of range, in field order.
+    #[inline]
     pub fn validate(&self) -> Result<(), MaterialError> {
+        if self.is_in_range() {
+            return Ok(());
+        }
+        self.check_fields()
+    }
+
+    /// The field-by-field checks behind [`Material::validate`], which name the first field out
+    /// of range.
+    #[cold]
+    #[inline(never)]
+    fn check_fields(&self) -> Result<(), MaterialError> {
         check_scalar("roughness", self.roughness, |x| x > 0.0, "must be > 0")?;
         if self.weight2 > 0.0 {
             check_scalar(
@@ -211,6 +223,30 @@ impl Material {
         check_rgb("specular", self.specular, |x| x >= 0.0, "must be >= 0")?;
         check_rgb("eta", self.eta, |x| x > 0.0, "must be > 0")?;
         check_rgb("k", self.k, |x| x >= 0.0, "must be >= 0")
+    }
+
+    /// Whether [`Material::validate`] succeeds, in a few branch-free comparisons (every one
+    /// false for NaN): the fast path of validation, which the single-evaluation entry points
+    /// run on every call.
+    #[inline]
+    #[must_use]
+    pub fn is_in_range(&self) -> bool {
+        const INF: f32 = f32::INFINITY;
+        let positive = |x: f32| (x > 0.0) & (x < INF);
+        let non_negative = |x: f32| (0.0..INF).contains(&x);
+        let all = |w: Vec3, ok: fn(f32) -> bool| ok(w.x) & ok(w.y) & ok(w.z);
+        let roughness2 = if self.weight2 > 0.0 {
+            positive(self.roughness2)
+        } else {
+            self.roughness2.abs() < INF
+        };
+        positive(self.roughness)
+            & roughness2
+            & (0.0..=1.0).contains(&self.weight2)
+            & all(self.diffuse, non_negative)
+            & all(self.specular, non_negative)
+            & all(self.eta, positive)
+            & all(self.k, non_negative)
     }
 
     /// Whether [`Flags::TWO_SIDED`] is set.
@@ -293,5 +329,59 @@ fn check_channel(
             value,
             requirement,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Material;
+    use glam::Vec3;
+
+    /// The fast path agrees with the field-by-field checks on every special value in every
+    /// field, one field at a time and in pairs with `weight2`.
+    #[test]
+    fn the_fast_range_check_agrees_with_the_field_checks() {
+        const VALUES: [f32; 12] = [
+            f32::NAN,
+            f32::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.0,
+            1e-40,
+            0.5,
+            1.0,
+            1.5,
+            f32::MAX,
+            f32::INFINITY,
+            -1e-40,
+        ];
+        let setters: [fn(&mut Material, f32); 12] = [
+            |m, x| m.roughness = x,
+            |m, x| m.roughness2 = x,
+            |m, x| m.weight2 = x,
+            |m, x| m.diffuse.y = x,
+            |m, x| m.specular.z = x,
+            |m, x| m.eta.x = x,
+            |m, x| m.k.y = x,
+            |m, x| m.diffuse = Vec3::splat(x),
+            |m, x| m.specular.x = x,
+            |m, x| m.eta.z = x,
+            |m, x| m.k.x = x,
+            |m, x| m.k.z = x,
+        ];
+        let mut checked = 0;
+        for set in setters {
+            for weight2 in [0.0, 0.5, 1.0, -0.5, 1.5, f32::NAN] {
+                for x in VALUES {
+                    let mut m = Material::DEFAULT;
+                    m.weight2 = weight2;
+                    set(&mut m, x);
+                    let detailed = m.check_fields().is_ok();
+                    assert_eq!(m.is_in_range(), detailed, "{m:?}");
+                    checked += usize::from(!detailed);
+                }
+            }
+        }
+        assert!(checked > 300, "only {checked} invalid materials");
     }
 }
