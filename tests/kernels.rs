@@ -52,11 +52,14 @@ fn every_supported_path_equals_the_scalar_model_bit_for_bit() {
     let count = 1000 + 37; // a tail for every vector width
     let dir = |rng: &mut Rng| r::to_f32(r::scale(rng.unit_vector(), rng.log_range(0.1, 10.0)));
     let mut n: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
-    let l: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
+    let mut l: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
     let v: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
     // Invalid elements among them.
     n[5] = Vec3::ZERO;
     n[700] = Vec3::new(f32::NAN, 0.0, 1.0);
+    // A NaN with its sign bit set, and an infinity.
+    l[301] = Vec3::new(-f32::NAN, 0.0, 1.0);
+    l[302] = Vec3::new(0.0, f32::NEG_INFINITY, 1.0);
     let supported: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.is_supported()).collect();
     eprintln!(
         "paths tested: {:?} (active: {})",
@@ -66,7 +69,7 @@ fn every_supported_path_equals_the_scalar_model_bit_for_bit() {
     for m in materials() {
         let want: Vec<Vec3> = (0..count)
             .map(|i| {
-                if [5, 700].contains(&i) {
+                if [5, 301, 302, 700].contains(&i) {
                     Vec3::ZERO
                 } else {
                     model::eval(&m, n[i], l[i], v[i])
@@ -88,7 +91,7 @@ fn every_supported_path_equals_the_scalar_model_bit_for_bit() {
                     v: slices(&sv),
                 };
                 let soa_invalid = unsafe { k(&m, soa, Values::Soa(slices_mut(&mut rgb))) };
-                let want_invalid = (0..len).filter(|i| [5, 700].contains(i)).count();
+                let want_invalid = (0..len).filter(|i| [5, 301, 302, 700].contains(i)).count();
                 assert_eq!((invalid, soa_invalid), (want_invalid, want_invalid));
                 for i in 0..len {
                     let want = want[i].to_array().map(f32::to_bits);

@@ -1,12 +1,22 @@
 //! The batch kernel: the model's own formulas in a loop over elements, monomorphized for each
-//! form × distribution × masking × Fresnel (so that no element branches on the material's
-//! enumerations) and compiled three times — for baseline x86-64 (SSE2), for AVX2 + FMA and for
-//! AVX-512 — so that the compiler vectorizes the loop for each. The path is chosen once per
+//! form × distribution × masking × Fresnel, and for a grey index (the same in the three
+//! channels, so that Fresnel is evaluated once) or not — so that no element branches on the
+//! material — and compiled three times: for baseline x86-64 (SSE2), for AVX2 + FMA and for
+//! AVX-512, so that the compiler vectorizes the loop for each. The path is chosen once per
 //! process ([`active`]).
+//!
+//! Elements go through in blocks of 64, in two passes: the geometry
+//! ([`Geometry::from_directions`], in f64: 8 lanes per AVX-512 vector) into a structure of
+//! arrays, then the model (in f32: 16 lanes). Each loop is vectorized at its own width, and
+//! the second reads its inputs contiguously whatever the caller's layout. Arrays of structures,
+//! structures of arrays and gathered elements ([`Directions`]) are read, and the values written
+//! ([`Values`]), block by block; the last, partial block is padded rather than left to a
+//! scalar remainder loop.
 //!
 //! Every formula stays in [`crate::model`], written once: the kernel only arranges the loop.
 //! What makes that loop vectorizable is in the model too: branch-free `exp`, `ln` and `erfc`
-//! ([`crate::model::math`]) instead of calls into libm, and guards written as selects.
+//! ([`crate::model::math`]) instead of calls into libm, a reciprocal square root from
+//! multiplications only, and guards written as selects.
 
 use super::{RgbSlicesMut, Vec3Slices};
 use crate::model::{

@@ -21,11 +21,11 @@ pub struct Geometry {
     pub cos_theta_m: f32,
     /// `v·h = l·h`; 0 when `l = −v`.
     pub cos_theta_d: f32,
-    /// `sin²θ_i = |n × l|²`.
+    /// `sin²θ_i = 1 − cos²θ_i`.
     pub sin2_theta_i: f32,
-    /// `sin²θ_o = |n × v|²`.
+    /// `sin²θ_o = 1 − cos²θ_o`.
     pub sin2_theta_o: f32,
-    /// `sin²θ_m = |n × h|²`.
+    /// `sin²θ_m = 1 − cos²θ_m`; 1 when `l = −v`.
     pub sin2_theta_m: f32,
 }
 
@@ -121,7 +121,9 @@ fn sin2(cos_theta: f64) -> f32 {
 #[inline(always)]
 fn recip_sqrt(x: f64) -> f64 {
     const MAGIC: u64 = 0x5fe6_eb50_c7b5_37a9;
-    let r = f64::from_bits(MAGIC - (x.to_bits() >> 1));
+    // Wrapping: the kernels also run this on the NaNs of invalid elements (and drop them),
+    // whose sign bit may be set.
+    let r = f64::from_bits(MAGIC.wrapping_sub(x.to_bits() >> 1));
     let e = 1.0 - x * r * r;
     let r = r + r * e * (0.5 + 0.375 * e);
     let half_x = 0.5 * x;
