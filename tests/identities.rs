@@ -63,6 +63,31 @@ fn fresnel_at_grazing_incidence_is_one() {
     }
 }
 
+/// η = 1 (k = 0) is no interface: F = 0 at every angle, down to the smallest cosines, where
+/// the intermediate squares underflow (a fuzzed case once gave 0/0 there); and near it the
+/// dielectric and conductor terms stay finite and in [0, 1].
+#[test]
+fn fresnel_of_no_interface_is_zero_at_every_angle() {
+    let cosines = [1e-45f32, 1e-38, 1e-30, 1e-19, 7.45e-9, 1e-6, 1e-3, 0.5, 1.0];
+    for c in cosines {
+        assert_eq!(dielectric(c, 1.0), 0.0, "dielectric c = {c}");
+        assert!(conductor(c, 1.0, 0.0) < 1e-10, "conductor c = {c}");
+        for (eta, k) in [
+            (1.0f32 + 1e-7, 0.0f32),
+            (1.0 - 1e-7, 0.0),
+            (1.0, 1e-7),
+            (1e-3, 0.0),
+        ] {
+            for f in [dielectric(c, eta), conductor(c, eta, k)] {
+                assert!(
+                    (0.0..=1.0).contains(&f),
+                    "F = {f} at c = {c}, eta {eta}, k {k}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn fresnel_matches_the_published_tables() {
     // microfacet-theory.md §1.5, computed in double precision from the exact formulas.

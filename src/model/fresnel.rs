@@ -1,7 +1,7 @@
 //! Fresnel reflectance, unpolarized, per channel, at `c = v·h`.
 //!
 //! - Dielectric: `F = ½ (g−c)²/(g+c)² · (1 + [c(g+c)−1]²/[c(g−c)+1]²)`, `g² = η² + c² − 1`,
-//!   `F = 1` when `g² <= 0` (Cook & Torrance 1982, eq. in §"The Fresnel term"; Walter et al. 2007,
+//!   `F = 1` when `g² < 0` or `c = 0` (Cook & Torrance 1982, eq. in §"The Fresnel term"; Walter et al. 2007,
 //!   eq. 22).
 //! - Conductor: the exact reflectance of a complex index `η + i k` from the *s* and *p*
 //!   amplitudes of the complex Snell law (Born & Wolf, *Principles of Optics*, §14.2).
@@ -72,17 +72,20 @@ pub fn dielectric(c: f32, eta: f32) -> f32 {
     // (η−1)(η+1) rather than η² − 1: exact-ish for η close to 1, where F is tiny.
     let eta2_minus_1 = (eta - 1.0) * (eta + 1.0);
     let g2 = eta2_minus_1 + sqr(c);
-    if g2 <= 0.0 {
-        return 1.0; // total internal reflection
+    // Total internal reflection, and grazing incidence. (g² = 0 with c > 0 is the critical
+    // angle, where the formula below gives 1, or η = 1 with c² underflowing, where it gives 0.)
+    if g2 < 0.0 || c <= 0.0 {
+        return 1.0;
     }
-    // With p = g + c and g − c = (η² − 1)/p (no cancellation of a subtraction), and
-    // q = p·[c(g − c) + 1] = c(η² − 1) + p, the term is ½ (η² − 1)² (q² + [cp − 1]² p²)/(p⁴q²):
-    // positive sums and products, one division.
+    // With p = g + c, g − c = (η² − 1)/p (no cancellation of a subtraction) and
+    // q = p·[c(g − c) + 1] = c(η² − 1) + p: (g − c)/(g + c) = (η² − 1)/p² and
+    // [c(g + c) − 1]/[c(g − c) + 1] = (cp − 1)p/q, two divisions.
     let p = g2.sqrt() + c;
     let q = c * eta2_minus_1 + p;
-    let p2 = sqr(p);
-    let numerator = sqr(eta2_minus_1) * (sqr(q) + sqr(c * p - 1.0) * p2);
-    0.5 * numerator / (sqr(p2) * sqr(q))
+    // p² underflows only for η = 1 and c < 1e-19, where the term is 0 (not 0/0).
+    let ratio = eta2_minus_1 / sqr(p).max(f32::MIN_POSITIVE);
+    let a = (c * p - 1.0) * p / q;
+    0.5 * sqr(ratio) * (1.0 + sqr(a))
 }
 
 /// The exact conductor Fresnel term for the complex index `ñ = η + i k`.
@@ -115,9 +118,9 @@ pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
     let c_plus_w = sqr(c + a) + sqr(b);
     let n2c_plus_w = sqr((u + 1.0) * c + a) + sqr(two_eta_k * c + b);
     let brewster = sqr((u + 2.0) * c2 - 1.0) + sqr(two_eta_k * c2);
-    // s·p stays below 1e38 for the clamped indices (|ñ²| <= 2e6).
-    let (s, p) = (sqr(c_plus_w), sqr(n2c_plus_w));
-    0.5 * (sqr(u) + sqr(two_eta_k)) * ((p + brewster * s) / (s * p))
+    let f = 0.5 * (sqr(u) + sqr(two_eta_k)) * (1.0 / sqr(c_plus_w) + brewster / sqr(n2c_plus_w));
+    // Near grazing incidence F → 1, and rounding can overshoot it by an ulp.
+    f.min(1.0)
 }
 
 /// Schlick's approximation with reflectance `f0` at normal incidence.
