@@ -170,7 +170,8 @@ fn indexed_batches_with_random_sorted_and_large_ids_equal_single_evaluations() {
     use cook_torrance::batch::eval_indexed;
     let mats = materials();
     let mut rng = Rng::new(7);
-    let count = 3 * 256 + 11;
+    // Three chunks of the indexed batch (2048 elements each), the last one partial.
+    let count = 2 * 2048 + 777;
     let dir = |rng: &mut Rng| r::to_f32(rng.unit_vector());
     let n: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
     let l: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
@@ -180,7 +181,12 @@ fn indexed_batches_with_random_sorted_and_large_ids_equal_single_evaluations() {
     let random_many: Vec<u32> = (0..count)
         .map(|_| rng.below(mats.len() + 3) as u32)
         .collect();
-    for ids in [random_few, sorted, random_many] {
+    // Runs of about 66 elements, evaluated in place; the last two ids are out of range.
+    let sorted_many: Vec<u32> = (0..count)
+        .map(|i| (i * (mats.len() + 2) / count) as u32)
+        .collect();
+    let one_id = vec![3; count];
+    for ids in [random_few, sorted, random_many, sorted_many, one_id] {
         let mut out = vec![Vec3::splat(-1.0); count];
         let result = eval_indexed(&mats, &ids, &n, &l, &v, &mut out);
         let bad: Vec<usize> = (0..count)

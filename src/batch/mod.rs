@@ -12,6 +12,7 @@ use kernel::{Directions, Values};
 use crate::model::{Material, is_valid_direction};
 use glam::Vec3;
 use std::fmt;
+use std::ops::Range;
 
 /// The first invalid element of a batch, and how many there were.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -271,11 +272,7 @@ fn eval_runs<'m>(
     out: &mut [Vec3],
 ) -> usize {
     let mut invalid = 0;
-    let mut run_start = 0;
-    while run_start < ids.len() {
-        let id = ids[run_start];
-        let run_len = ids[run_start..].iter().take_while(|&&i| i == id).count();
-        let run = run_start..run_start + run_len;
+    for (id, run) in runs(ids.len(), |k| ids[k]) {
         invalid += match material(id) {
             Some(m) => run_kernel_aos(
                 m,
@@ -285,13 +282,27 @@ fn eval_runs<'m>(
                 &mut out[run],
             ),
             None => {
-                out[run].fill(Vec3::ZERO);
-                run_len
+                out[run.clone()].fill(Vec3::ZERO);
+                run.len()
             }
         };
-        run_start += run_len;
     }
     invalid
+}
+
+/// The runs of equal ids in `id_at(0)`, …, `id_at(len − 1)`: `(id, range)`, in order.
+fn runs(len: usize, id_at: impl Fn(usize) -> u32) -> impl Iterator<Item = (u32, Range<usize>)> {
+    let mut start = 0;
+    std::iter::from_fn(move || {
+        if start == len {
+            return None;
+        }
+        let id = id_at(start);
+        let end = (start + 1..len).find(|&k| id_at(k) != id).unwrap_or(len);
+        let run = start..end;
+        start = end;
+        Some((id, run))
+    })
 }
 
 /// One chunk of [`eval_indexed`] with several ids (`ids`, `n`, `l`, `v`, `out` are the chunk's):
@@ -310,14 +321,8 @@ fn eval_mixed_chunk<'m>(
     let order = &mut order[..len];
     group_by_id(ids, order);
     let mut invalid = 0;
-    let mut run_start = 0;
-    while run_start < len {
-        let id = ids[order[run_start] as usize];
-        let run_len = order[run_start..]
-            .iter()
-            .take_while(|&&e| ids[e as usize] == id)
-            .count();
-        let index = &order[run_start..run_start + run_len];
+    for (id, run) in runs(len, |k| ids[usize::from(order[k])]) {
+        let index = &order[run];
         match material(id) {
             Some(m) => {
                 let directions = Directions::Gather { n, l, v, index };
@@ -325,12 +330,11 @@ fn eval_mixed_chunk<'m>(
             }
             None => {
                 for &e in index {
-                    out[e as usize] = Vec3::ZERO;
+                    out[usize::from(e)] = Vec3::ZERO;
                 }
-                invalid += run_len;
+                invalid += index.len();
             }
         }
-        run_start += run_len;
     }
     invalid
 }
