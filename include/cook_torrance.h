@@ -115,13 +115,6 @@
 #define COOK_TORRANCE_ABI_VERSION 1
 
 /**
- * Below this `exp` returns 0: `e^−69 ≈ 1e-30`, and smaller results would bring subnormal
- * numbers into the arithmetic that follows, which x86 processors run through a slow microcode
- * path (a hundred times slower, for every lane of a vector).
- */
-#define EXP_FLUSH -69.0
-
-/**
  * The result of every fallible function. Values are never reused or renumbered.
  */
 enum cook_torrance_status
@@ -164,35 +157,6 @@ typedef uint32_t cook_torrance_status;
 #endif // __cplusplus
 
 /**
- * An instruction set the kernel is compiled for.
- */
-enum Isa
-#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
-  : uint32_t
-#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
- {
-    /**
-     * Baseline x86-64 (SSE2), or the target's baseline elsewhere.
-     */
-    ISA_PORTABLE = 0,
-    /**
-     * AVX2 with FMA.
-     */
-    ISA_AVX2 = 1,
-    /**
-     * AVX-512 (F, VL, DQ, BW).
-     */
-    ISA_AVX512 = 2,
-};
-#ifndef __cplusplus
-#if __STDC_VERSION__ >= 202311L
-typedef enum Isa Isa;
-#else
-typedef uint32_t Isa;
-#endif // __STDC_VERSION__ >= 202311L
-#endif // __cplusplus
-
-/**
  * A linear RGB colour, 12 bytes. Nothing is clamped to [0, 1].
  */
 typedef struct cook_torrance_rgb {
@@ -214,8 +178,8 @@ typedef struct cook_torrance_rgb {
  * A material: 80 bytes, 4-byte aligned. Get one from `cook_torrance_material_default` or
  * `cook_torrance_material_preset`, then change fields.
  *
- * Validation (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, checked by every function that takes a
- * material): any non-finite float; `roughness <= 0`; `weight2` outside [0, 1];
+ * Validation (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, checked by every function that takes
+ * a material): any non-finite float; `roughness <= 0`; `weight2` outside [0, 1];
  * `roughness2 <= 0` when `weight2 > 0`; negative `diffuse`, `specular` or `k`; `eta <= 0`;
  * unknown `form`, `distribution`, `masking` or `fresnel`; unknown flag bits.
  *
@@ -224,27 +188,32 @@ typedef struct cook_torrance_rgb {
  */
 typedef struct cook_torrance_material {
     /**
-     * `COOK_TORRANCE_FORM_*`. Default `COOK_TORRANCE_FORM_PHYSICAL`.
+     * What `eval` returns, a `COOK_TORRANCE_FORM_*` value (Rust: `Form`). Default
+     * PHYSICAL.
      */
     uint32_t form;
     /**
-     * `COOK_TORRANCE_DISTRIBUTION_*`. Default `COOK_TORRANCE_DISTRIBUTION_BECKMANN`.
+     * Microfacet distribution, a `COOK_TORRANCE_DISTRIBUTION_*` value (Rust:
+     * `Distribution`). Default BECKMANN.
      */
     uint32_t distribution;
     /**
-     * `COOK_TORRANCE_MASKING_*`. Default `COOK_TORRANCE_MASKING_V_CAVITY`.
+     * Shadowing–masking, a `COOK_TORRANCE_MASKING_*` value (Rust: `Masking`). Default
+     * V_CAVITY.
      */
     uint32_t masking;
     /**
-     * `COOK_TORRANCE_FRESNEL_*`. Default `COOK_TORRANCE_FRESNEL_DIELECTRIC`.
+     * Fresnel term, a `COOK_TORRANCE_FRESNEL_*` value (Rust: `Fresnel`). Default
+     * DIELECTRIC.
      */
     uint32_t fresnel;
     /**
-     * `COOK_TORRANCE_FLAG_*` bits. Default 0.
+     * `COOK_TORRANCE_FLAG_*` bits (Rust: `Flags`). Default none.
      */
     uint32_t flags;
     /**
-     * `m`: the Beckmann RMS slope; α for GGX; `e = 2/m² − 2` for Blinn–Phong. > 0. Default 0.3.
+     * `m`: the Beckmann RMS slope; α for GGX; `e = 2/m² − 2` for Blinn–Phong. > 0.
+     * Default 0.3.
      */
     float roughness;
     /**
@@ -257,11 +226,11 @@ typedef struct cook_torrance_material {
      */
     float weight2;
     /**
-     * Lambertian albedo `kd`, >= 0. Default (0.5, 0.5, 0.5).
+     * Lambertian albedo `kd` per channel, >= 0. Default (0.5, 0.5, 0.5).
      */
     struct cook_torrance_rgb diffuse;
     /**
-     * Specular scale `ks`, >= 0. Default (1, 1, 1).
+     * Specular scale `ks` per channel, >= 0. Default (1, 1, 1).
      */
     struct cook_torrance_rgb specular;
     /**
@@ -394,11 +363,6 @@ typedef struct cook_torrance_sample_result {
      */
     uint32_t lobe;
 } cook_torrance_sample_result;
-
-/**
- * Every path, slowest first.
- */
-#define Isa_ALL { Isa_Portable, Isa_Avx2, Isa_Avx512, }
 
 #ifdef __cplusplus
 extern "C" {

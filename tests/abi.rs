@@ -5,6 +5,7 @@
 mod support;
 
 use cook_torrance::ffi::*;
+use cook_torrance::model::Material;
 use std::collections::{BTreeSet, HashMap};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::mem::{align_of, offset_of, size_of};
@@ -37,7 +38,12 @@ const CONTRACT_FUNCTIONS: [&str; 18] = [
 fn c_layout() -> HashMap<String, usize> {
     let dir = c::scratch("layout");
     let src = c::manifest_dir().join("tests/c/layout.c");
-    let exe = c::build(&src, &dir, "layout", Link::Static, &["-std=c11"]);
+    let fields: String = Material::FIELDS
+        .iter()
+        .map(|f| format!("FIELD(cook_torrance_material, {});", f.name))
+        .collect();
+    let define = format!("-DMATERIAL_FIELDS={fields}");
+    let exe = c::build(&src, &dir, "layout", Link::Static, &["-std=c11", &define]);
     c::run_ok(&mut Command::new(exe))
         .lines()
         .map(|line| {
@@ -68,24 +74,12 @@ fn layouts_agree_with_the_c_compiler_and_the_contract() {
     rust_layout!(rust, cook_torrance_status, []);
     rust_layout!(rust, cook_torrance_vec3, [x, y, z]);
     rust_layout!(rust, cook_torrance_rgb, [r, g, b]);
-    rust_layout!(
-        rust,
-        cook_torrance_material,
-        [
-            form,
-            distribution,
-            masking,
-            fresnel,
-            flags,
-            roughness,
-            roughness2,
-            weight2,
-            diffuse,
-            specular,
-            eta,
-            k
-        ]
-    );
+    rust_layout!(rust, cook_torrance_material, []);
+    for field in Material::FIELDS {
+        // The model's offsets, which the FFI struct is asserted to share at compile time.
+        let key = format!("offsetof cook_torrance_material.{}", field.name);
+        rust.insert(key, field.offset);
+    }
     rust_layout!(
         rust,
         cook_torrance_terms,

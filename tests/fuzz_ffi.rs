@@ -3,6 +3,7 @@
 //! results.
 
 use cook_torrance::ffi::*;
+use cook_torrance::model::{Field, FieldKind, Material};
 use proptest::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -52,40 +53,38 @@ fn enumeration() -> impl Strategy<Value = u32> {
     prop_oneof![12 => 0u32..3, 1 => any::<u32>()]
 }
 
+/// The 4-byte words of the field `of`: enumerations and flags mostly known, floats mostly
+/// in range (`weight2`, a fraction, mostly in [0, 1)).
+fn field_words(of: Field) -> BoxedStrategy<Vec<u32>> {
+    match of.kind {
+        FieldKind::Enum => enumeration().prop_map(|e| vec![e]).boxed(),
+        FieldKind::Flags => prop_oneof![12 => 0u32..2, 1 => any::<u32>()]
+            .prop_map(|f| vec![f])
+            .boxed(),
+        FieldKind::Float if of.name == "weight2" => prop_oneof![6 => 0.0f32..1.0, 1 => field()]
+            .prop_map(|x| vec![x.to_bits()])
+            .boxed(),
+        FieldKind::Float => field().prop_map(|x| vec![x.to_bits()]).boxed(),
+        FieldKind::Rgb => rgb()
+            .prop_map(|c| vec![c.r.to_bits(), c.g.to_bits(), c.b.to_bits()])
+            .boxed(),
+    }
+}
+
+/// A material with every field of `Material::FIELDS` drawn by its kind: a new field is fuzzed
+/// without an edit here.
 fn material() -> impl Strategy<Value = cook_torrance_material> {
-    (
-        (
-            enumeration(),
-            enumeration(),
-            enumeration(),
-            enumeration(),
-            prop_oneof![12 => 0u32..2, 1 => any::<u32>()],
-        ),
-        (field(), field(), 0.0f32..1.0),
-        (rgb(), rgb(), rgb(), rgb()),
-    )
-        .prop_map(
-            |(
-                (form, distribution, masking, fresnel, flags),
-                (roughness, roughness2, weight2),
-                (diffuse, specular, eta, k),
-            )| {
-                cook_torrance_material {
-                    form,
-                    distribution,
-                    masking,
-                    fresnel,
-                    flags,
-                    roughness,
-                    roughness2,
-                    weight2,
-                    diffuse,
-                    specular,
-                    eta,
-                    k,
-                }
-            },
-        )
+    let fields: Vec<_> = Material::FIELDS.iter().map(|&f| field_words(f)).collect();
+    fields.prop_map(|values| {
+        let mut words = [0u32; size_of::<cook_torrance_material>() / 4];
+        for (field, value) in Material::FIELDS.iter().zip(values) {
+            let at = field.offset / 4;
+            words[at..at + value.len()].copy_from_slice(&value);
+        }
+        // SAFETY: cook_torrance_material is plain data of u32 and f32 words, every bit pattern
+        // a value; the words array has its size and at least its alignment.
+        unsafe { std::mem::transmute::<_, cook_torrance_material>(words) }
+    })
 }
 
 fn sane(c: cook_torrance_rgb) -> bool {

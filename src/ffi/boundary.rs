@@ -2,9 +2,9 @@
 
 use super::error::{self, Failure, Place};
 use super::types::{cook_torrance_material, cook_torrance_status, cook_torrance_vec3};
-use crate::model::{Distribution, Flags, Form, Fresnel, Masking, Material, is_valid_direction};
+use crate::model::{Material, is_valid_direction};
 use glam::Vec3;
-use std::mem::{align_of, size_of};
+use std::mem::size_of;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// Wraps the body of an exported function: a caught panic becomes
@@ -173,20 +173,16 @@ pub(crate) fn check_directions(
 
 /// The model's view of a C material, after checking its enumerations, flags and ranges.
 pub(crate) fn material(raw: &cook_torrance_material, place: Place) -> Result<&Material, Failure> {
-    let unknown = |field, value| Failure::UnknownEnum {
-        material: place,
-        field,
-        value,
-    };
-    Form::from_u32(raw.form).ok_or_else(|| unknown("form", raw.form))?;
-    Distribution::from_u32(raw.distribution)
-        .ok_or_else(|| unknown("distribution", raw.distribution))?;
-    Masking::from_u32(raw.masking).ok_or_else(|| unknown("masking", raw.masking))?;
-    Fresnel::from_u32(raw.fresnel).ok_or_else(|| unknown("fresnel", raw.fresnel))?;
-    Flags::from_bits(raw.flags).ok_or_else(|| unknown("flags", raw.flags))?;
-    const _: () = assert!(align_of::<Material>() == align_of::<cook_torrance_material>());
-    // SAFETY: the layouts are identical (asserted in `types`), and every enumeration field was
-    // just checked to hold a discriminant of its Rust enum and the flags known bits.
+    if let Some((field, value)) = raw.unknown_value() {
+        return Err(Failure::UnknownEnum {
+            material: place,
+            field,
+            value,
+        });
+    }
+    // SAFETY: the layouts agree field for field (asserted where both are generated, in
+    // `types`), and every enumeration field was just checked to hold a discriminant of its Rust
+    // enum and the flags known bits.
     let m = unsafe { &*std::ptr::from_ref(raw).cast::<Material>() };
     m.validate().map_err(|e| Failure::Material(place, e))?;
     Ok(m)

@@ -1,6 +1,6 @@
 //! The plain-data types and constants of the C ABI.
 
-use crate::model::{Material, Terms};
+use crate::model::{Distribution, Flags, Form, Fresnel, Masking, Material, Terms, material_fields};
 use glam::Vec3;
 use std::mem::{align_of, offset_of, size_of};
 use std::os::raw::c_float;
@@ -94,45 +94,138 @@ pub struct cook_torrance_rgb {
     pub b: c_float,
 }
 
-/// A material: 80 bytes, 4-byte aligned. Get one from `cook_torrance_material_default` or
-/// `cook_torrance_material_preset`, then change fields.
-///
-/// Validation (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, checked by every function that takes a
-/// material): any non-finite float; `roughness <= 0`; `weight2` outside [0, 1];
-/// `roughness2 <= 0` when `weight2 > 0`; negative `diffuse`, `specular` or `k`; `eta <= 0`;
-/// unknown `form`, `distribution`, `masking` or `fresnel`; unknown flag bits.
-///
-/// Evaluation clamps (documented, not errors): roughness to [1e-4, 1e4]; `eta` to [1e-3, 1e3]
-/// and `k` to [0, 1e3] inside the Fresnel term.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct cook_torrance_material {
-    /// `COOK_TORRANCE_FORM_*`. Default `COOK_TORRANCE_FORM_PHYSICAL`.
-    pub form: u32,
-    /// `COOK_TORRANCE_DISTRIBUTION_*`. Default `COOK_TORRANCE_DISTRIBUTION_BECKMANN`.
-    pub distribution: u32,
-    /// `COOK_TORRANCE_MASKING_*`. Default `COOK_TORRANCE_MASKING_V_CAVITY`.
-    pub masking: u32,
-    /// `COOK_TORRANCE_FRESNEL_*`. Default `COOK_TORRANCE_FRESNEL_DIELECTRIC`.
-    pub fresnel: u32,
-    /// `COOK_TORRANCE_FLAG_*` bits. Default 0.
-    pub flags: u32,
-    /// `m`: the Beckmann RMS slope; α for GGX; `e = 2/m² − 2` for Blinn–Phong. > 0. Default 0.3.
-    pub roughness: c_float,
-    /// `m` of the second lobe; > 0 when `weight2 > 0`. Default 0.3.
-    pub roughness2: c_float,
-    /// Weight of the second lobe, in [0, 1]: the specular term is
-    /// `(1 − weight2)·spec(roughness) + weight2·spec(roughness2)`. Default 0.
-    pub weight2: c_float,
-    /// Lambertian albedo `kd`, >= 0. Default (0.5, 0.5, 0.5).
-    pub diffuse: cook_torrance_rgb,
-    /// Specular scale `ks`, >= 0. Default (1, 1, 1).
-    pub specular: cook_torrance_rgb,
-    /// Refractive index per channel, > 0. Default (1.5, 1.5, 1.5).
-    pub eta: cook_torrance_rgb,
-    /// Extinction coefficient per channel (conductors), >= 0. Default (0, 0, 0).
-    pub k: cook_torrance_rgb,
+/// The C type of a material field of kind `$kind` (see `FieldKind`), and the text of it.
+macro_rules! c_type {
+    (Enum) => {
+        u32
+    };
+    (Flags) => {
+        u32
+    };
+    (Float) => {
+        c_float
+    };
+    (Rgb) => {
+        cook_torrance_rgb
+    };
+    (name Enum) => {
+        "u32"
+    };
+    (name Flags) => {
+        "u32"
+    };
+    (name Float) => {
+        "c_float"
+    };
+    (name Rgb) => {
+        "cook_torrance_rgb"
+    };
 }
+
+/// The C value of a model field of kind `$kind`.
+macro_rules! to_c {
+    (Enum, $value:expr) => {
+        $value as u32
+    };
+    (Flags, $value:expr) => {
+        $value.bits()
+    };
+    (Float, $value:expr) => {
+        $value
+    };
+    (Rgb, $value:expr) => {
+        cook_torrance_rgb::from($value)
+    };
+}
+
+/// The raw value of a C field of kind `$kind` that its model type `$ty` cannot hold (an
+/// unknown enumeration value or flag bit); floats and colours always fit (their ranges are for
+/// validation).
+macro_rules! unknown_raw {
+    (Enum, $ty:ty, $raw:expr) => {
+        <$ty>::from_u32($raw).is_none().then_some($raw)
+    };
+    (Flags, $ty:ty, $raw:expr) => {
+        <$ty>::from_bits($raw).is_none().then_some($raw)
+    };
+    (Float, $ty:ty, $raw:expr) => {
+        None
+    };
+    (Rgb, $ty:ty, $raw:expr) => {
+        None
+    };
+}
+
+/// Declares `cook_torrance_material`, documented by the literals in brackets, and what goes
+/// with it, from the table of `material_fields!`: the conversion from the model's `Material`,
+/// the assertion that the two layouts agree field for field (which makes the validated view of
+/// `boundary::material` sound), the check of enumerations and flags, and the struct's Rust
+/// declaration as text, since cbindgen does not expand macros (`tests/header.rs` hands it the
+/// text).
+macro_rules! define_c_material {
+    (
+        [$($struct_doc:literal)+]
+        $($(#[doc = $doc:literal])* $field:ident: $ty:ty [$kind:ident],)+
+    ) => {
+        $(#[doc = $struct_doc])+
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct cook_torrance_material {
+            $($(#[doc = $doc])* pub $field: c_type!($kind),)+
+        }
+
+        impl cook_torrance_material {
+            /// This struct's Rust declaration, for cbindgen (see `tests/header.rs`).
+            #[doc(hidden)]
+            pub const RUST_DECLARATION: &'static str = concat!(
+                $("///", $struct_doc, "\n",)+
+                "#[repr(C)]\npub struct cook_torrance_material {\n",
+                $($("    ///", $doc, "\n",)* "    pub ", stringify!($field), ": ",
+                  c_type!(name $kind), ",\n",)+
+                "}\n"
+            );
+
+            /// The first enumeration or flags field holding a value the model does not know:
+            /// its name and value.
+            #[inline]
+            pub(crate) fn unknown_value(&self) -> Option<(&'static str, u32)> {
+                $(if let Some(raw) = unknown_raw!($kind, $ty, self.$field) {
+                    return Some((stringify!($field), raw));
+                })+
+                None
+            }
+        }
+
+        impl From<&Material> for cook_torrance_material {
+            #[inline]
+            fn from(m: &Material) -> Self {
+                cook_torrance_material { $($field: to_c!($kind, m.$field),)+ }
+            }
+        }
+
+        const _: () = {
+            assert!(size_of::<cook_torrance_material>() == size_of::<Material>());
+            assert!(align_of::<cook_torrance_material>() == align_of::<Material>());
+            $(assert!(
+                offset_of!(cook_torrance_material, $field) == offset_of!(Material, $field)
+            );)+
+        };
+    };
+}
+
+material_fields!(
+    define_c_material,
+    " A material: 80 bytes, 4-byte aligned. Get one from `cook_torrance_material_default` or"
+    " `cook_torrance_material_preset`, then change fields."
+    ""
+    " Validation (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, checked by every function that takes"
+    " a material): any non-finite float; `roughness <= 0`; `weight2` outside [0, 1];"
+    " `roughness2 <= 0` when `weight2 > 0`; negative `diffuse`, `specular` or `k`; `eta <= 0`;"
+    " unknown `form`, `distribution`, `masking` or `fresnel`; unknown flag bits."
+    ""
+    " Evaluation clamps (documented, not errors): roughness to [1e-4, 1e4]; `eta` to [1e-3, 1e3]"
+    " and `k` to [0, 1e3] inside the Fresnel term."
+);
 
 /// The factors of one evaluation, for debugging and teaching (60 bytes). Below the horizon only
 /// the four cosines are set and the rest is 0.
@@ -224,24 +317,6 @@ macro_rules! assert_same_layout {
 }
 assert_same_layout!(cook_torrance_vec3, Vec3, [x, y, z]);
 assert_same_layout!(cook_torrance_rgb, Vec3, []);
-assert_same_layout!(
-    cook_torrance_material,
-    Material,
-    [
-        form,
-        distribution,
-        masking,
-        fresnel,
-        flags,
-        roughness,
-        roughness2,
-        weight2,
-        diffuse,
-        specular,
-        eta,
-        k
-    ]
-);
 const _: () = assert!(size_of::<cook_torrance_material>() == 80);
 const _: () = assert!(size_of::<cook_torrance_terms>() == 60);
 const _: () = assert!(size_of::<cook_torrance_sample_result>() == 32);
@@ -279,25 +354,6 @@ impl From<cook_torrance_rgb> for Vec3 {
     #[inline]
     fn from(c: cook_torrance_rgb) -> Self {
         Vec3::new(c.r, c.g, c.b)
-    }
-}
-
-impl From<&Material> for cook_torrance_material {
-    fn from(m: &Material) -> Self {
-        cook_torrance_material {
-            form: m.form as u32,
-            distribution: m.distribution as u32,
-            masking: m.masking as u32,
-            fresnel: m.fresnel as u32,
-            flags: m.flags.bits(),
-            roughness: m.roughness,
-            roughness2: m.roughness2,
-            weight2: m.weight2,
-            diffuse: m.diffuse.into(),
-            specular: m.specular.into(),
-            eta: m.eta.into(),
-            k: m.k.into(),
-        }
     }
 }
 

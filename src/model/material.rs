@@ -1,96 +1,95 @@
 //! The material: which form, distribution, masking and Fresnel term to evaluate, and with which
 //! parameters.
 //!
-//! [`Material`] is `#[repr(C)]` and has exactly the layout of the C struct
-//! `cook_torrance_material` (80 bytes, fields in the same order). The C side holds the
-//! enumerations as raw `uint32_t`; the FFI layer checks those integers before it lets a C
-//! material be seen as a [`Material`], so a value of this type always holds known enum values.
+//! Every field is declared once, in the table `material_fields!`: it generates this module's
+//! [`Material`] and its [`Material::FIELDS`], and, in the FFI layer, the C struct
+//! `cook_torrance_material` (with the same layout, enumerations as raw `uint32_t`), its
+//! conversion, its layout assertions and the enumeration checks that run before a C material is
+//! seen as a [`Material`]. So a value of this type always holds known enum values.
 
 use glam::Vec3;
 use std::fmt;
+use std::mem::offset_of;
 
-/// What `eval` returns: which normalization of the specular term, and how the diffuse term is
-/// scaled. See the crate documentation for the formulas.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Form {
-    /// `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form of Walter et al. 2007.
-    Physical = 0,
-    /// `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG 1982:
-    /// four times the physical specular term.
-    Tog1982 = 1,
-    /// `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`, the lecture's `S = F·D·G/(n·v)`:
-    /// π times the physical form.
-    Lecture = 2,
-}
+/// Declares a `#[repr(u32)]` enumeration of the ABI with its explicit values, and generates
+/// `ALL` (every variant, in value order) and `from_u32`.
+macro_rules! abi_enum {
+    (
+        $(#[$meta:meta])*
+        pub enum $ty:ident { $($(#[$vmeta:meta])* $variant:ident = $value:literal,)+ }
+    ) => {
+        $(#[$meta])*
+        #[repr(u32)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum $ty { $($(#[$vmeta])* $variant = $value,)+ }
 
-/// The microfacet normal distribution.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Distribution {
-    /// Beckmann (1963), the distribution of Cook & Torrance; `m` is the RMS slope.
-    Beckmann = 0,
-    /// Trowbridge–Reitz (1975), called GGX by Walter et al. 2007; `m` is α.
-    Ggx = 1,
-    /// Blinn–Phong (Blinn 1977), area-normalized, with exponent `e = 2/m² − 2`.
-    BlinnPhong = 2,
-}
-
-/// The shadowing–masking term.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Masking {
-    /// The V-cavity term of Torrance–Sparrow and Blinn 1977, used by Cook & Torrance:
-    /// `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`.
-    VCavity = 0,
-    /// Height-correlated Smith (Heitz 2014): `G = 1/(1 + Λ(v) + Λ(l))`.
-    Smith = 1,
-}
-
-/// The Fresnel term, evaluated per channel at `c = v·h`.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Fresnel {
-    /// Exact unpolarized Fresnel reflectance of a dielectric with real index `eta`.
-    Dielectric = 0,
-    /// Exact unpolarized Fresnel reflectance of a conductor with complex index `eta + i k`.
-    Conductor = 1,
-    /// Schlick's approximation with `F0` from `eta` and `k`.
-    Schlick = 2,
-    /// `F = 1`, for energy tests and teaching.
-    One = 3,
-}
-
-macro_rules! enum_from_u32 {
-    ($ty:ident { $($variant:ident),+ $(,)? }) => {
         impl $ty {
-            /// The variant whose explicit discriminant is `value`, or `None` for an unknown value.
+            /// Every variant, in the order of their values.
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+
+            /// The variant whose explicit value is `value`, or `None` for an unknown value.
             #[inline]
             #[must_use]
             pub const fn from_u32(value: u32) -> Option<Self> {
-                $(if value == Self::$variant as u32 { return Some(Self::$variant); })+
+                $(if value == $value { return Some(Self::$variant); })+
                 None
             }
         }
     };
 }
-enum_from_u32!(Form {
-    Physical,
-    Tog1982,
-    Lecture
-});
-enum_from_u32!(Distribution {
-    Beckmann,
-    Ggx,
-    BlinnPhong
-});
-enum_from_u32!(Masking { VCavity, Smith });
-enum_from_u32!(Fresnel {
-    Dielectric,
-    Conductor,
-    Schlick,
-    One
-});
+
+abi_enum! {
+    /// What `eval` returns: which normalization of the specular term, and how the diffuse term
+    /// is scaled. See the crate documentation for the formulas.
+    pub enum Form {
+        /// `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form of Walter et al.
+        /// 2007.
+        Physical = 0,
+        /// `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG
+        /// 1982: four times the physical specular term.
+        Tog1982 = 1,
+        /// `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`, the lecture's `S = F·D·G/(n·v)`:
+        /// π times the physical form.
+        Lecture = 2,
+    }
+}
+
+abi_enum! {
+    /// The microfacet normal distribution.
+    pub enum Distribution {
+        /// Beckmann (1963), the distribution of Cook & Torrance; `m` is the RMS slope.
+        Beckmann = 0,
+        /// Trowbridge–Reitz (1975), called GGX by Walter et al. 2007; `m` is α.
+        Ggx = 1,
+        /// Blinn–Phong (Blinn 1977), area-normalized, with exponent `e = 2/m² − 2`.
+        BlinnPhong = 2,
+    }
+}
+
+abi_enum! {
+    /// The shadowing–masking term.
+    pub enum Masking {
+        /// The V-cavity term of Torrance–Sparrow and Blinn 1977, used by Cook & Torrance:
+        /// `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`.
+        VCavity = 0,
+        /// Height-correlated Smith (Heitz 2014): `G = 1/(1 + Λ(v) + Λ(l))`.
+        Smith = 1,
+    }
+}
+
+abi_enum! {
+    /// The Fresnel term, evaluated per channel at `c = v·h`.
+    pub enum Fresnel {
+        /// Exact unpolarized Fresnel reflectance of a dielectric with real index `eta`.
+        Dielectric = 0,
+        /// Exact unpolarized Fresnel reflectance of a conductor with complex index `eta + i k`.
+        Conductor = 1,
+        /// Schlick's approximation with `F0` from `eta` and `k`.
+        Schlick = 2,
+        /// `F = 1`, for energy tests and teaching.
+        One = 3,
+    }
+}
 
 /// Flag bits of a material.
 #[repr(transparent)]
@@ -131,35 +130,96 @@ impl Flags {
     }
 }
 
-/// A Cook–Torrance material. Field order and layout are those of the C `cook_torrance_material`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Material {
-    /// What `eval` returns. Default [`Form::Physical`].
-    pub form: Form,
-    /// Microfacet distribution. Default [`Distribution::Beckmann`].
-    pub distribution: Distribution,
-    /// Shadowing–masking. Default [`Masking::VCavity`].
-    pub masking: Masking,
-    /// Fresnel term. Default [`Fresnel::Dielectric`].
-    pub fresnel: Fresnel,
-    /// Flag bits. Default none.
-    pub flags: Flags,
-    /// `m`: the Beckmann RMS slope, α for GGX, `e = 2/m² − 2` for Blinn–Phong. Default 0.3.
-    pub roughness: f32,
-    /// `m` of the second lobe. Default 0.3.
-    pub roughness2: f32,
-    /// Weight of the second lobe in `[0, 1]`. Default 0.
-    pub weight2: f32,
-    /// Lambertian albedo `kd` per channel, `>= 0`. Default 0.5.
-    pub diffuse: Vec3,
-    /// Specular scale `ks` per channel, `>= 0`. Default 1.
-    pub specular: Vec3,
-    /// Refractive index per channel, `> 0`. Default 1.5.
-    pub eta: Vec3,
-    /// Extinction coefficient per channel (conductors), `>= 0`. Default 0.
-    pub k: Vec3,
+/// The fields of a material, in the order of the ABI, each declared once: its documentation
+/// (for Rust and for the C header alike), its name, its type in the model and its
+/// [`FieldKind`]. `material_fields!(callback, tokens…)` hands `[tokens…]` and the whole table
+/// to the macro `callback`, which generates what it needs from them: [`Material`] here, the C struct and everything around
+/// it in `crate::ffi::types`.
+macro_rules! material_fields {
+    ($callback:ident $(, $($pass:tt)*)?) => {
+        $callback! {
+            [$($($pass)*)?]
+            /// What `eval` returns, a `COOK_TORRANCE_FORM_*` value (Rust: `Form`). Default
+            /// PHYSICAL.
+            form: Form [Enum],
+            /// Microfacet distribution, a `COOK_TORRANCE_DISTRIBUTION_*` value (Rust:
+            /// `Distribution`). Default BECKMANN.
+            distribution: Distribution [Enum],
+            /// Shadowing–masking, a `COOK_TORRANCE_MASKING_*` value (Rust: `Masking`). Default
+            /// V_CAVITY.
+            masking: Masking [Enum],
+            /// Fresnel term, a `COOK_TORRANCE_FRESNEL_*` value (Rust: `Fresnel`). Default
+            /// DIELECTRIC.
+            fresnel: Fresnel [Enum],
+            /// `COOK_TORRANCE_FLAG_*` bits (Rust: `Flags`). Default none.
+            flags: Flags [Flags],
+            /// `m`: the Beckmann RMS slope; α for GGX; `e = 2/m² − 2` for Blinn–Phong. > 0.
+            /// Default 0.3.
+            roughness: f32 [Float],
+            /// `m` of the second lobe; > 0 when `weight2 > 0`. Default 0.3.
+            roughness2: f32 [Float],
+            /// Weight of the second lobe, in [0, 1]: the specular term is
+            /// `(1 − weight2)·spec(roughness) + weight2·spec(roughness2)`. Default 0.
+            weight2: f32 [Float],
+            /// Lambertian albedo `kd` per channel, >= 0. Default (0.5, 0.5, 0.5).
+            diffuse: Vec3 [Rgb],
+            /// Specular scale `ks` per channel, >= 0. Default (1, 1, 1).
+            specular: Vec3 [Rgb],
+            /// Refractive index per channel, > 0. Default (1.5, 1.5, 1.5).
+            eta: Vec3 [Rgb],
+            /// Extinction coefficient per channel (conductors), >= 0. Default (0, 0, 0).
+            k: Vec3 [Rgb],
+        }
+    };
 }
+pub(crate) use material_fields;
+
+/// What kind of value a material field holds, and so how C sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FieldKind {
+    /// An enumeration, a `uint32_t` in C checked against its known values.
+    Enum,
+    /// Flag bits, a `uint32_t` in C checked against the known bits.
+    Flags,
+    /// One `float`.
+    Float,
+    /// Three `float`s, `cook_torrance_rgb` in C.
+    Rgb,
+}
+
+/// One field of [`Material`]: what tests and tools need to walk the layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Field {
+    /// The name, the same in Rust and C.
+    pub name: &'static str,
+    /// Its offset in bytes, the same in Rust and C.
+    pub offset: usize,
+    /// What it holds.
+    pub kind: FieldKind,
+}
+
+/// Declares [`Material`] from the table of [`material_fields!`].
+macro_rules! define_material {
+    ([] $($(#[doc = $doc:literal])* $field:ident: $ty:ty [$kind:ident],)+) => {
+        /// A Cook–Torrance material. Field order and layout are those of the C
+        /// `cook_torrance_material`; both are generated from one table.
+        #[repr(C)]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Material {
+            $($(#[doc = $doc])* pub $field: $ty,)+
+        }
+
+        impl Material {
+            /// Every field, in declaration order.
+            pub const FIELDS: &'static [Field] = &[$(Field {
+                name: stringify!($field),
+                offset: offset_of!(Material, $field),
+                kind: FieldKind::$kind,
+            },)+];
+        }
+    };
+}
+material_fields!(define_material);
 
 impl Material {
     /// Roughness below this is evaluated as this (the distributions blow up in `f32` towards 0).
@@ -167,6 +227,14 @@ impl Material {
     /// Roughness above this is evaluated as this: the distributions are then as wide as they
     /// get, and `m²` stays far from overflow.
     pub const MAX_ROUGHNESS: f32 = 1e4;
+
+    /// The roughness a lobe of roughness `m` is evaluated (and sampled) with: `m` clamped to
+    /// [[`Material::MIN_ROUGHNESS`], [`Material::MAX_ROUGHNESS`]].
+    #[inline(always)]
+    #[must_use]
+    pub fn evaluated_roughness(m: f32) -> f32 {
+        m.clamp(Self::MIN_ROUGHNESS, Self::MAX_ROUGHNESS)
+    }
 
     /// The default material: physical form, Beckmann, V-cavity, dielectric with `eta = 1.5`,
     /// `m = 0.3`, diffuse 0.5 and specular 1.

@@ -18,6 +18,9 @@ pub(crate) use eval::eval_geometry_channels;
 pub use eval::{Terms, eval, eval_geometry, eval_terms};
 pub use fresnel::is_grey;
 pub use geometry::{Geometry, is_valid_direction};
-pub use material::{Distribution, Flags, Form, Fresnel, Masking, Material, MaterialError};
+pub(crate) use material::material_fields;
+pub use material::{
+    Distribution, Field, FieldKind, Flags, Form, Fresnel, Masking, Material, MaterialError,
+};
 pub use presets::{PRESETS, Preset};
 pub use sample::{Lobe, Sample, pdf, sample};

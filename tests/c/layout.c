@@ -16,12 +16,9 @@ int main(void) {
     SIZE(cook_torrance_rgb);
     FIELD(cook_torrance_rgb, r); FIELD(cook_torrance_rgb, g); FIELD(cook_torrance_rgb, b);
     SIZE(cook_torrance_material);
-    FIELD(cook_torrance_material, form); FIELD(cook_torrance_material, distribution);
-    FIELD(cook_torrance_material, masking); FIELD(cook_torrance_material, fresnel);
-    FIELD(cook_torrance_material, flags); FIELD(cook_torrance_material, roughness);
-    FIELD(cook_torrance_material, roughness2); FIELD(cook_torrance_material, weight2);
-    FIELD(cook_torrance_material, diffuse); FIELD(cook_torrance_material, specular);
-    FIELD(cook_torrance_material, eta); FIELD(cook_torrance_material, k);
+    /* One FIELD(cook_torrance_material, name) per field, from Material::FIELDS (tests/abi.rs
+     * passes them with -D), so that a new field needs no edit here. */
+    MATERIAL_FIELDS
     SIZE(cook_torrance_terms);
     FIELD(cook_torrance_terms, n_dot_l); FIELD(cook_torrance_terms, n_dot_v);
     FIELD(cook_torrance_terms, n_dot_h); FIELD(cook_torrance_terms, v_dot_h);

@@ -41,9 +41,16 @@ pub fn static_lib() -> PathBuf {
 /// The system libraries the static library needs (`rustc --print native-static-libs`).
 pub const STATIC_DEPS: [&str; 6] = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl"];
 
-/// A fresh scratch folder for one test.
+/// A fresh scratch folder for one test: unique to the process and the call, so that tests
+/// running in parallel never share one.
 pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cook_torrance-{}-{name}", std::process::id()));
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let unique = NEXT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!(
+        "cook_torrance-{}-{unique}-{name}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch folder");
     dir
