@@ -8,6 +8,7 @@
 #   make header    regenerate include/cook_torrance.h from src/ffi (cbindgen)
 #   make build     release build of the shared and static libraries
 
+SHELL := /bin/bash
 CARGO ?= cargo
 PREFIX ?= /usr/local
 LIBDIR ?= $(PREFIX)/lib
@@ -26,7 +27,7 @@ STATIC_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl
 
 DEMO_ARGS ?= --width 1280 --height 720 --spp 16 --out out/demo.png
 
-.PHONY: all build test lint header install install-files embree demo bench clean
+.PHONY: all build test test-deps lint header install install-files embree demo bench clean
 
 all: build
 
@@ -37,12 +38,24 @@ build:
 # The value, bad-input, fuzz and kernel tests run again on each instruction-set path
 # (COOK_TORRANCE_ISA; a path this CPU lacks falls back to the fastest it has).
 ISA_TESTS := --test values --test bad_input --test fuzz_ffi --test kernels
-test: lint
+test: test-deps lint
 	$(CARGO) build --features test-hooks
-	$(CARGO) test --no-fail-fast --features test-hooks
+	COOK_TORRANCE_NO_SKIP=1 $(CARGO) test --no-fail-fast --features test-hooks
 	for isa in portable avx2 avx512; do \
 	    echo "== batch tests with COOK_TORRANCE_ISA=$$isa"; \
 	    COOK_TORRANCE_ISA=$$isa $(CARGO) test --features test-hooks $(ISA_TESTS) || exit 1; \
+	done
+
+# What the tests build and run beside cargo: C and C++ compilers, binutils (nm, objdump),
+# pkg-config, CMake, valgrind and Embree, installed with apt-get when missing; and the rustfmt
+# and clippy components.
+TEST_PACKAGES := cc:gcc c++:g++ make:make nm:binutils objdump:binutils pkg-config:pkg-config \
+    cmake:cmake valgrind:valgrind \
+    '/usr/include/embree3/rtcore.h|/usr/include/embree4/rtcore.h:libembree-dev'
+test-deps:
+	@scripts/ensure-packages "make test" $(TEST_PACKAGES)
+	@for component in rustfmt clippy; do \
+	    $(CARGO) $${component/rustfmt/fmt} --version >/dev/null 2>&1 || rustup component add $$component; \
 	done
 
 lint:
@@ -74,19 +87,11 @@ install-files:
 
 # Embree 3 or 4 from Debian's packages, unless EMBREE_CFLAGS/EMBREE_LIBS point elsewhere.
 embree:
-	@if [ -z "$(EMBREE_LIBS)" ] && [ ! -e /usr/include/embree3/rtcore.h ] && [ ! -e /usr/include/embree4/rtcore.h ]; then \
-	    if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	        echo "make demo: Embree is missing; installing libembree-dev with apt-get"; \
-	        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libembree-dev; \
-	    elif command -v sudo >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then \
-	        echo "make demo: Embree is missing; installing libembree-dev with sudo apt-get"; \
-	        sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libembree-dev; \
-	    else \
-	        echo "make demo: Embree 3 or 4 is needed and cannot be installed here." >&2; \
-	        echo "  On Debian or Ubuntu: apt-get install libembree-dev" >&2; \
+	@if [ -z "$(EMBREE_LIBS)" ]; then \
+	    scripts/ensure-packages "make demo" cc:gcc \
+	        '/usr/include/embree3/rtcore.h|/usr/include/embree4/rtcore.h:libembree-dev' || { \
 	        echo "  Elsewhere: make demo EMBREE_CFLAGS=-I/path/include EMBREE_LIBS='-L/path/lib -lembree4'" >&2; \
-	        exit 1; \
-	    fi; \
+	        exit 1; }; \
 	fi
 
 demo: build embree

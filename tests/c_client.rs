@@ -144,7 +144,7 @@ fn c_client_compiles_as_cxx() {
             .arg("-x")
             .arg("none")
             .arg(c::static_lib())
-            .args(c::STATIC_DEPS)
+            .args(c::static_deps())
             .arg("-o")
             .arg(&exe),
     );

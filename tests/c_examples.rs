@@ -2,7 +2,8 @@
 //! (`make install-files`), through pkg-config and through CMake, shared and static; `basic`'s
 //! output checked; the Embree demo's picture compared with a golden image and checked for
 //! facts no tuning fakes; OBJ parsing; valgrind. Where Embree (or CMake, or valgrind) is missing
-//! the tests that need it say so loudly and skip; CI installs all three.
+//! the tests that need it say so loudly and skip, except under `make test`, which installs all
+//! three first and sets `COOK_TORRANCE_NO_SKIP=1`: there a skip is a failure.
 
 mod support;
 
@@ -14,9 +15,12 @@ use std::sync::OnceLock;
 use support::c::{self, Link};
 
 fn skip(what: &str) {
-    eprintln!(
-        "\n*** SKIPPED: {what} — install it (CI does: apt-get install libembree-dev cmake valgrind) ***\n"
+    let message = format!("{what} — `make test` installs it (make test-deps)");
+    assert!(
+        std::env::var_os("COOK_TORRANCE_NO_SKIP").is_none(),
+        "COOK_TORRANCE_NO_SKIP is set, and {message}"
     );
+    eprintln!("\n*** SKIPPED: {message} ***\n");
 }
 
 fn embree_libs() -> Option<Vec<&'static str>> {

@@ -44,7 +44,39 @@ fn the_quoted_soname_and_static_flags_are_current() {
         c::soname()
     );
     assert!(
-        text.contains(&c::STATIC_DEPS.join(" ")),
+        text.contains(&c::static_deps().join(" ")),
         "README lists the static link flags"
     );
+}
+
+#[test]
+fn the_preset_table_matches_the_library() {
+    use cook_torrance::model::{Material, PRESETS};
+    let text = readme();
+    let numbers = |cell: &str| -> Vec<f32> {
+        cell.split(',')
+            .map(|x| x.trim().parse().expect("a number"))
+            .collect()
+    };
+    let mut seen = 0;
+    for preset in PRESETS {
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("| {} |", preset.name)))
+            .unwrap_or_else(|| panic!("the README's preset table has no row {}", preset.name));
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let m: Material = preset.material;
+        assert_eq!(numbers(cells[2]), [m.roughness], "{row}");
+        assert_eq!(numbers(cells[3]), [m.diffuse.x], "{row}");
+        assert_eq!(m.diffuse, glam::Vec3::splat(m.diffuse.x), "{row}");
+        assert_eq!(numbers(cells[4]), m.eta.to_array(), "{row}");
+        assert_eq!(numbers(cells[5]), m.k.to_array(), "{row}");
+        seen += 1;
+    }
+    let rows = text
+        .lines()
+        .filter(|l| l.contains("| Rakić") || l.contains("| Johnson"))
+        .count();
+    assert_eq!(rows, 7, "seven conductor rows");
+    assert_eq!(seen, PRESETS.len());
 }

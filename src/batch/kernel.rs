@@ -24,6 +24,7 @@ use crate::model::{
     is_valid_direction,
 };
 use glam::Vec3;
+use std::ffi::CStr;
 use std::sync::OnceLock;
 
 /// An instruction set the kernel is compiled for.
@@ -42,14 +43,21 @@ impl Isa {
     /// Every path, slowest first.
     pub const ALL: [Isa; 3] = [Isa::Portable, Isa::Avx2, Isa::Avx512];
 
-    /// The name used by `COOK_TORRANCE_ISA` and `cook_torrance_isa_name`.
+    /// The name used by `COOK_TORRANCE_ISA` and `cook_torrance_isa_name`, NUL-terminated for
+    /// C.
     #[must_use]
-    pub const fn name(self) -> &'static str {
+    pub const fn c_name(self) -> &'static CStr {
         match self {
-            Isa::Portable => "portable",
-            Isa::Avx2 => "avx2",
-            Isa::Avx512 => "avx512",
+            Isa::Portable => c"portable",
+            Isa::Avx2 => c"avx2",
+            Isa::Avx512 => c"avx512",
         }
+    }
+
+    /// [`Isa::c_name`] as a Rust string.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        self.c_name().to_str().unwrap_or("")
     }
 
     /// Whether this CPU can run the path.
@@ -255,36 +263,47 @@ impl Values<'_> {
     }
 }
 
-/// The kernel for `m`'s enumerations on path `isa` (which must be supported).
+/// The kernel for `material`'s enumerations on path `isa` (which must be supported).
 #[must_use]
-pub fn select(isa: Isa, m: &Material) -> Kernel {
-    match m.form {
-        Form::Physical => by_distribution::<{ Form::Physical as u32 }>(isa, m),
-        Form::Tog1982 => by_distribution::<{ Form::Tog1982 as u32 }>(isa, m),
-        Form::Lecture => by_distribution::<{ Form::Lecture as u32 }>(isa, m),
+pub fn select(isa: Isa, material: &Material) -> Kernel {
+    match material.form {
+        Form::Physical => by_distribution::<{ Form::Physical as u32 }>(isa, material),
+        Form::Tog1982 => by_distribution::<{ Form::Tog1982 as u32 }>(isa, material),
+        Form::Lecture => by_distribution::<{ Form::Lecture as u32 }>(isa, material),
     }
 }
 
-fn by_distribution<const FORM: u32>(isa: Isa, m: &Material) -> Kernel {
-    match m.distribution {
-        Distribution::Beckmann => by_masking::<FORM, { Distribution::Beckmann as u32 }>(isa, m),
-        Distribution::Ggx => by_masking::<FORM, { Distribution::Ggx as u32 }>(isa, m),
-        Distribution::BlinnPhong => by_masking::<FORM, { Distribution::BlinnPhong as u32 }>(isa, m),
+fn by_distribution<const FORM: u32>(isa: Isa, material: &Material) -> Kernel {
+    match material.distribution {
+        Distribution::Beckmann => {
+            by_masking::<FORM, { Distribution::Beckmann as u32 }>(isa, material)
+        }
+        Distribution::Ggx => by_masking::<FORM, { Distribution::Ggx as u32 }>(isa, material),
+        Distribution::BlinnPhong => {
+            by_masking::<FORM, { Distribution::BlinnPhong as u32 }>(isa, material)
+        }
     }
 }
 
-fn by_masking<const FORM: u32, const D: u32>(isa: Isa, m: &Material) -> Kernel {
-    match m.masking {
-        Masking::VCavity => by_fresnel::<FORM, D, { Masking::VCavity as u32 }>(isa, m),
-        Masking::Smith => by_fresnel::<FORM, D, { Masking::Smith as u32 }>(isa, m),
+fn by_masking<const FORM: u32, const D: u32>(isa: Isa, material: &Material) -> Kernel {
+    match material.masking {
+        Masking::VCavity => by_fresnel::<FORM, D, { Masking::VCavity as u32 }>(isa, material),
+        Masking::Smith => by_fresnel::<FORM, D, { Masking::Smith as u32 }>(isa, material),
     }
 }
 
-fn by_fresnel<const FORM: u32, const D: u32, const G: u32>(isa: Isa, m: &Material) -> Kernel {
-    match m.fresnel {
-        Fresnel::Dielectric => by_channels::<FORM, D, G, { Fresnel::Dielectric as u32 }>(isa, m),
-        Fresnel::Conductor => by_channels::<FORM, D, G, { Fresnel::Conductor as u32 }>(isa, m),
-        Fresnel::Schlick => by_channels::<FORM, D, G, { Fresnel::Schlick as u32 }>(isa, m),
+fn by_fresnel<const FORM: u32, const D: u32, const G: u32>(
+    isa: Isa,
+    material: &Material,
+) -> Kernel {
+    match material.fresnel {
+        Fresnel::Dielectric => {
+            by_channels::<FORM, D, G, { Fresnel::Dielectric as u32 }>(isa, material)
+        }
+        Fresnel::Conductor => {
+            by_channels::<FORM, D, G, { Fresnel::Conductor as u32 }>(isa, material)
+        }
+        Fresnel::Schlick => by_channels::<FORM, D, G, { Fresnel::Schlick as u32 }>(isa, material),
         // F = 1 does not look at the index.
         Fresnel::One => by_isa::<FORM, D, G, { Fresnel::One as u32 }, false>(isa),
     }
@@ -293,9 +312,9 @@ fn by_fresnel<const FORM: u32, const D: u32, const G: u32>(isa: Isa, m: &Materia
 /// A grey index (the same in the three channels) gets a kernel that evaluates Fresnel once.
 fn by_channels<const FORM: u32, const D: u32, const G: u32, const F: u32>(
     isa: Isa,
-    m: &Material,
+    material: &Material,
 ) -> Kernel {
-    if is_grey(m.eta, m.k) {
+    if is_grey(material.eta, material.k) {
         by_isa::<FORM, D, G, F, true>(isa)
     } else {
         by_isa::<FORM, D, G, F, false>(isa)
@@ -328,11 +347,11 @@ macro_rules! kernel_for {
             const F: u32,
             const GREY: bool,
         >(
-            m: &Material,
+            material: &Material,
             directions: Directions<'_>,
             values: Values<'_>,
         ) -> usize {
-            run::<FORM, D, G, F, GREY>(m, directions, values)
+            run::<FORM, D, G, F, GREY>(material, directions, values)
         }
     };
 }
@@ -357,17 +376,17 @@ kernel_for!(
 /// The loop itself, inlined into each of the three compilations.
 #[inline(always)]
 fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
-    m: &Material,
+    material: &Material,
     directions: Directions<'_>,
     mut values: Values<'_>,
 ) -> usize {
     // The enumerations become constants: every `match` on them in the model folds away.
-    let m = Material {
+    let material = Material {
         form: const_enum(Form::from_u32(FORM)),
         distribution: const_enum(Distribution::from_u32(D)),
         masking: const_enum(Masking::from_u32(G)),
         fresnel: const_enum(Fresnel::from_u32(F)),
-        ..*m
+        ..*material
     };
     let count = directions.len();
     assert_eq!(
@@ -375,7 +394,7 @@ fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bo
         values.len(),
         "directions and values differ in length"
     );
-    let two_sided = m.two_sided();
+    let two_sided = material.two_sided();
     let mut invalid = 0;
     let mut block = GeometryBlock::default();
     let mut rgb = [Vec3::ZERO; BLOCK];
@@ -398,7 +417,7 @@ fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bo
             }
         };
         for (k, rgb) in rgb.iter_mut().enumerate() {
-            let value = eval_geometry_channels(&m, &block.get(k), GREY).total();
+            let value = eval_geometry_channels(&material, &block.get(k), GREY).total();
             *rgb = if block.valid[k] { value } else { Vec3::ZERO };
         }
         values.write(start, &rgb[..len]);

@@ -1,11 +1,15 @@
 //! Batch evaluation over slices: arrays of structures, structures of arrays, and one material
-//! per element chosen by index.
+//! per element chosen by index; importance sampling and its density over slices ([`sample_aos`],
+//! [`pdf_aos`]).
 //!
 //! An element whose `n`, `l` or `v` is zero or not finite gets `(0, 0, 0)`; the others are still
 //! evaluated, and the first bad element is reported. The work is done by the vectorized
 //! [`kernel`], on the instruction set chosen at run time; nothing allocates.
 
 pub mod kernel;
+mod sample;
+
+pub use sample::{pdf_aos, sample_aos};
 
 use kernel::{Directions, Values};
 
@@ -121,27 +125,33 @@ fn report(
     })
 }
 
-/// Runs the kernel for `m` on the active instruction set; returns the number of invalid
+/// Runs the kernel for `material` on the active instruction set; returns the number of invalid
 /// elements.
 #[inline]
-fn run_kernel(m: &Material, directions: Directions<'_>, values: Values<'_>) -> usize {
-    let kernel = kernel::select(kernel::active(), m);
+fn run_kernel(material: &Material, directions: Directions<'_>, values: Values<'_>) -> usize {
+    let kernel = kernel::select(kernel::active(), material);
     // SAFETY: `active` only chooses instruction sets this CPU supports; the callers check that
     // the directions and values have one length.
-    unsafe { kernel(m, directions, values) }
+    unsafe { kernel(material, directions, values) }
 }
 
 /// [`run_kernel`] on arrays of structures.
 #[inline]
-fn run_kernel_aos(m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3], out: &mut [Vec3]) -> usize {
-    run_kernel(m, Directions::Aos { n, l, v }, Values::Aos(out))
+fn run_kernel_aos(
+    material: &Material,
+    n: &[Vec3],
+    l: &[Vec3],
+    v: &[Vec3],
+    out: &mut [Vec3],
+) -> usize {
+    run_kernel(material, Directions::Aos { n, l, v }, Values::Aos(out))
 }
 
 /// Elements an indexed batch takes at a time: a chunk of mixed ids is sorted on the stack (4 KiB
 /// of indices), and each id's run should fill whole kernel blocks.
 const CHUNK: usize = 2048;
 
-/// `out[i] = eval(m, n[i], l[i], v[i])`. `m` must be valid.
+/// `out[i] = eval(material, n[i], l[i], v[i])`. `material` must be valid.
 ///
 /// # Errors
 /// The invalid elements, which are set to zero while the others are evaluated.
@@ -149,14 +159,14 @@ const CHUNK: usize = 2048;
 /// # Panics
 /// If the slices differ in length.
 pub fn eval_aos(
-    m: &Material,
+    material: &Material,
     n: &[Vec3],
     l: &[Vec3],
     v: &[Vec3],
     out: &mut [Vec3],
 ) -> Result<(), InvalidElements> {
     let count = assert_lengths(&[n.len(), l.len(), v.len(), out.len()]);
-    let invalid = run_kernel_aos(m, n, l, v, out);
+    let invalid = run_kernel_aos(material, n, l, v, out);
     report(invalid, count, |i| invalid_direction(n[i], l[i], v[i]))
 }
 
@@ -168,7 +178,7 @@ pub fn eval_aos(
 /// # Panics
 /// If the slices differ in length.
 pub fn eval_soa(
-    m: &Material,
+    material: &Material,
     n: Vec3Slices<'_>,
     l: Vec3Slices<'_>,
     v: Vec3Slices<'_>,
@@ -182,7 +192,7 @@ pub fn eval_soa(
         out.g.len(),
         out.b.len(),
     ]);
-    let invalid = run_kernel(m, Directions::Soa { n, l, v }, Values::Soa(out));
+    let invalid = run_kernel(material, Directions::Soa { n, l, v }, Values::Soa(out));
     report(invalid, count, |i| {
         invalid_direction(n.get(i), l.get(i), v.get(i))
     })
@@ -210,7 +220,7 @@ pub fn eval_indexed(
     out: &mut [Vec3],
 ) -> Result<(), InvalidElements> {
     let count = assert_lengths(&[material_ids.len(), n.len(), l.len(), v.len(), out.len()]);
-    let material = |id: u32| usize::try_from(id).ok().and_then(|id| materials.get(id));
+    let material_of = |id: u32| usize::try_from(id).ok().and_then(|id| materials.get(id));
     let mut invalid = 0;
     for start in (0..count).step_by(CHUNK) {
         let end = (start + CHUNK).min(count);
@@ -222,12 +232,12 @@ pub fn eval_indexed(
         // evaluated in place; shorter ones are grouped by id first.
         let runs = 1 + ids.windows(2).filter(|w| w[0] != w[1]).count();
         invalid += if runs * kernel::BLOCK <= ids.len() {
-            eval_runs(&material, ids, n, l, v, out)
+            eval_runs(&material_of, ids, n, l, v, out)
         } else {
-            eval_mixed_chunk(&material, ids, n, l, v, out)
+            eval_mixed_chunk(&material_of, ids, n, l, v, out)
         };
     }
-    report(invalid, count, |i| match material(material_ids[i]) {
+    report(invalid, count, |i| match material_of(material_ids[i]) {
         None => Some("material_ids"),
         Some(_) => invalid_direction(n[i], l[i], v[i]),
     })
@@ -264,7 +274,7 @@ fn group_by_id(ids: &[u32], order: &mut [u16]) {
 /// One chunk of [`eval_indexed`] (`ids`, `n`, `l`, `v`, `out` are the chunk's), each run of
 /// one id evaluated in place. Returns the number of invalid elements.
 fn eval_runs<'m>(
-    material: &impl Fn(u32) -> Option<&'m Material>,
+    material_of: &impl Fn(u32) -> Option<&'m Material>,
     ids: &[u32],
     n: &[Vec3],
     l: &[Vec3],
@@ -273,9 +283,9 @@ fn eval_runs<'m>(
 ) -> usize {
     let mut invalid = 0;
     for (id, run) in runs(ids.len(), |k| ids[k]) {
-        invalid += match material(id) {
-            Some(m) => run_kernel_aos(
-                m,
+        invalid += match material_of(id) {
+            Some(material) => run_kernel_aos(
+                material,
                 &n[run.clone()],
                 &l[run.clone()],
                 &v[run.clone()],
@@ -309,7 +319,7 @@ fn runs(len: usize, id_at: impl Fn(usize) -> u32) -> impl Iterator<Item = (u32, 
 /// its elements are grouped by id, and each id's run goes to the kernel, which gathers and
 /// scatters them a block at a time. Returns the number of invalid elements.
 fn eval_mixed_chunk<'m>(
-    material: &impl Fn(u32) -> Option<&'m Material>,
+    material_of: &impl Fn(u32) -> Option<&'m Material>,
     ids: &[u32],
     n: &[Vec3],
     l: &[Vec3],
@@ -323,10 +333,10 @@ fn eval_mixed_chunk<'m>(
     let mut invalid = 0;
     for (id, run) in runs(len, |k| ids[usize::from(order[k])]) {
         let index = &order[run];
-        match material(id) {
-            Some(m) => {
+        match material_of(id) {
+            Some(material) => {
                 let directions = Directions::Gather { n, l, v, index };
-                invalid += run_kernel(m, directions, Values::Scatter { out, index });
+                invalid += run_kernel(material, directions, Values::Scatter { out, index });
             }
             None => {
                 for &e in index {

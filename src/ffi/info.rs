@@ -78,10 +78,9 @@ pub unsafe extern "C" fn cook_torrance_last_error(buf: *mut c_char, len: usize) 
 /// bit, on every path.
 #[unsafe(no_mangle)]
 pub extern "C" fn cook_torrance_isa_name() -> *const c_char {
-    const NAMES: [&CStr; 3] = [c"portable", c"avx2", c"avx512"];
-    ffi_boundary!("cook_torrance_isa_name", on_panic = NAMES[0].as_ptr(), {
-        let isa = kernel::active();
-        debug_assert_eq!(NAMES[isa as usize].to_bytes(), isa.name().as_bytes());
-        NAMES[isa as usize].as_ptr()
-    })
+    ffi_boundary!(
+        "cook_torrance_isa_name",
+        on_panic = kernel::Isa::Portable.c_name().as_ptr(),
+        { kernel::active().c_name().as_ptr() }
+    )
 }

@@ -1,21 +1,17 @@
 //! Importance sampling and its density.
 
 use super::boundary::{
-    Span, check_directions, ensure_disjoint, ffi_boundary, first_invalid_direction, material,
-    slice, slice_mut, span, try_out, try_ref,
+    Span, check_directions, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span,
+    try_out, try_ref,
 };
 use super::error::{Failure, Place};
 use super::types::{
     cook_torrance_material, cook_torrance_sample_result, cook_torrance_status, cook_torrance_vec3,
 };
-use crate::batch::InvalidElements;
-use crate::model;
+use crate::batch;
+use crate::model::{self, Sample};
+use glam::Vec3;
 use std::os::raw::c_float;
-
-/// Whether every number of `u` is in [0, 1].
-fn unit_numbers(u: &[f32]) -> bool {
-    u.iter().all(|x| (0.0..=1.0).contains(x))
-}
 
 /// Samples a light direction for material `*m`, normal `n` and view direction `v` (any frame,
 /// any lengths) with the numbers `u0` (which lobe), `u1`, `u2` (the direction), each in [0, 1],
@@ -50,7 +46,7 @@ pub unsafe extern "C" fn cook_torrance_sample(
         let m = material(try_ref!(m), Place::Single("m"))?;
         let out = try_out!(out);
         check_directions(&[("n", n), ("v", v)])?;
-        if !unit_numbers(&[u0, u1, u2]) {
+        if !model::is_valid_u([u0, u1, u2]) {
             return Err(Failure::Argument("u0, u1, u2", "must each be in [0, 1]"));
         }
         let s = model::sample(m, n.into(), v.into(), [u0, u1, u2]);
@@ -120,33 +116,17 @@ pub unsafe extern "C" fn cook_torrance_sample_batch(
             span(u, u_count, "u")?,
         ];
         ensure_disjoint(&[span(out, count, "out")?], &inputs)?;
-        // SAFETY: every span was checked and `out` is disjoint from the inputs.
+        // SAFETY: every span was checked and `out` is disjoint from the inputs; the vectors
+        // have the layout of `Vec3`, three floats that of `[f32; 3]`, and a sample result that
+        // of `Sample` (asserted in `types`), into which only valid values are written.
         let (n, v, u, out) = unsafe {
             (
-                slice(n, count),
-                slice(v, count),
-                slice(u, u_count),
-                slice_mut(out, count),
+                slice(n.cast::<Vec3>(), count),
+                slice(v.cast::<Vec3>(), count),
+                slice(u.cast::<[f32; 3]>(), count),
+                slice_mut(out.cast::<Sample>(), count),
             )
         };
-        let mut invalid: Option<InvalidElements> = None;
-        for (i, o) in out.iter_mut().enumerate() {
-            let ui = [u[3 * i], u[3 * i + 1], u[3 * i + 2]];
-            let bad = first_invalid_direction(&[("n", n[i]), ("v", v[i])])
-                .or_else(|| (!unit_numbers(&ui)).then_some("u"));
-            *o = match bad {
-                None => model::sample(m, n[i].into(), v[i].into(), ui).into(),
-                Some(argument) => {
-                    let e = invalid.get_or_insert(InvalidElements {
-                        first: i,
-                        argument,
-                        count: 0,
-                    });
-                    e.count += 1;
-                    cook_torrance_sample_result::default()
-                }
-            };
-        }
-        invalid.map_or(Ok(()), |e| Err(Failure::Elements(e)))
+        batch::sample_aos(m, n, v, u, out).map_err(Failure::Elements)
     })
 }

@@ -1,6 +1,8 @@
 //! The plain-data types and constants of the C ABI.
 
-use crate::model::{Distribution, Flags, Form, Fresnel, Masking, Material, Terms, material_fields};
+use crate::model::{
+    Distribution, Flags, Form, Fresnel, Masking, Material, Sample, Terms, material_fields,
+};
 use glam::Vec3;
 use std::mem::{align_of, offset_of, size_of};
 use std::os::raw::c_float;
@@ -292,9 +294,9 @@ pub struct cook_torrance_sample_result {
     pub lobe: u32,
 }
 
-impl From<crate::model::Sample> for cook_torrance_sample_result {
+impl From<Sample> for cook_torrance_sample_result {
     #[inline]
-    fn from(s: crate::model::Sample) -> Self {
+    fn from(s: Sample) -> Self {
         cook_torrance_sample_result {
             l: s.l.into(),
             weight: s.weight.into(),
@@ -317,6 +319,7 @@ macro_rules! assert_same_layout {
 }
 assert_same_layout!(cook_torrance_vec3, Vec3, [x, y, z]);
 assert_same_layout!(cook_torrance_rgb, Vec3, []);
+assert_same_layout!(cook_torrance_sample_result, Sample, [l, weight, pdf, lobe]);
 const _: () = assert!(size_of::<cook_torrance_material>() == 80);
 const _: () = assert!(size_of::<cook_torrance_terms>() == 60);
 const _: () = assert!(size_of::<cook_torrance_sample_result>() == 32);

@@ -51,20 +51,20 @@ impl Terms {
 /// The reflected radiance per unit incident radiance from `l` (the factor a renderer multiplies
 /// a light's intensity by), for normal `n`, light direction `l` and view direction `v` in any
 /// common frame, not necessarily unit length. Zero below the horizon and for zero or
-/// non-finite vectors. `m` must be valid ([`Material::validate`]).
+/// non-finite vectors. `material` must be valid ([`Material::validate`]).
 #[inline(always)]
 #[must_use]
-pub fn eval(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
-    eval_terms(m, n, l, v).total()
+pub fn eval(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
+    eval_terms(material, n, l, v).total()
 }
 
 /// The factors of [`eval`]. Below the horizon only the four cosines are set; for a zero or
 /// non-finite vector everything is zero.
 #[inline(always)]
 #[must_use]
-pub fn eval_terms(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
-    match Geometry::new(n, l, v, m.two_sided()) {
-        Some(geometry) => eval_geometry(m, &geometry),
+pub fn eval_terms(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
+    match Geometry::new(n, l, v, material.two_sided()) {
+        Some(geometry) => eval_geometry(material, &geometry),
         None => Terms::default(),
     }
 }
@@ -72,37 +72,43 @@ pub fn eval_terms(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
 /// [`eval_terms`] for a geometry already computed.
 #[inline(always)]
 #[must_use]
-pub fn eval_geometry(m: &Material, geometry: &Geometry) -> Terms {
-    eval_geometry_channels(m, geometry, is_grey(m.eta, m.k))
+pub fn eval_geometry(material: &Material, geometry: &Geometry) -> Terms {
+    eval_geometry_channels(material, geometry, is_grey(material.eta, material.k))
 }
 
-/// [`eval_geometry`], told whether `m`'s index is the same in the three channels (`grey ==
-/// is_grey(m.eta, m.k)`), as the batch kernels know once per batch.
+/// [`eval_geometry`], told whether `material`'s index is the same in the three channels (`grey ==
+/// is_grey(material.eta, material.k)`), as the batch kernels know once per batch.
 #[inline(always)]
 #[must_use]
-pub(crate) fn eval_geometry_channels(m: &Material, geometry: &Geometry, grey: bool) -> Terms {
-    let g = geometry;
+pub(crate) fn eval_geometry_channels(
+    material: &Material,
+    geometry: &Geometry,
+    grey: bool,
+) -> Terms {
     let mut terms = Terms {
-        n_dot_l: g.cos_theta_i,
-        n_dot_v: g.cos_theta_o,
-        n_dot_h: g.cos_theta_m,
-        v_dot_h: g.cos_theta_d,
+        n_dot_l: geometry.cos_theta_i,
+        n_dot_v: geometry.cos_theta_o,
+        n_dot_h: geometry.cos_theta_m,
+        v_dot_h: geometry.cos_theta_d,
         ..Terms::default()
     };
-    if !g.is_reflection() {
+    if !geometry.is_reflection() {
         return terms;
     }
-    let (d_scale, specular_scale, diffuse_scale) = match m.form {
+    let (d_scale, specular_scale, diffuse_scale) = match material.form {
         Form::Physical => (1.0, 0.25, FRAC_1_PI),
         Form::Tog1982 => (PI, 1.0, FRAC_1_PI),
         Form::Lecture => (FRAC_PI_4, FRAC_PI_4, 1.0),
     };
-    let lobes = Lobes::new(m, g);
+    let lobes = Lobes::new(material, geometry);
     terms.d = d_scale * lobes.d;
     terms.g = lobes.g;
-    terms.f = m.fresnel.eval_channels(g.cos_theta_d, m.eta, m.k, grey);
-    terms.specular = saturate(m.specular * terms.f * (specular_scale * lobes.dg / g.cos_theta_o));
-    terms.diffuse = saturate(m.diffuse * (diffuse_scale * g.cos_theta_i));
+    terms.f = material
+        .fresnel
+        .eval_channels(geometry.cos_theta_d, material.eta, material.k, grey);
+    terms.specular =
+        saturate(material.specular * terms.f * (specular_scale * lobes.dg / geometry.cos_theta_o));
+    terms.diffuse = saturate(material.diffuse * (diffuse_scale * geometry.cos_theta_i));
     terms
 }
 
@@ -118,9 +124,9 @@ struct Lobes {
 
 impl Lobes {
     #[inline(always)]
-    fn new(m: &Material, geometry: &Geometry) -> Self {
-        let (d1, g1) = lobe(m, m.roughness, geometry);
-        if m.weight2 == 0.0 {
+    fn new(material: &Material, geometry: &Geometry) -> Self {
+        let (d1, g1) = lobe(material, material.roughness, geometry);
+        if material.weight2 == 0.0 {
             // roughness2 need not be valid when the second lobe is off.
             return Self {
                 d: d1,
@@ -128,11 +134,11 @@ impl Lobes {
                 dg: d1 * g1,
             };
         }
-        let (d2, g2) = lobe(m, m.roughness2, geometry);
-        let (w1, w2) = (1.0 - m.weight2, m.weight2);
+        let (d2, g2) = lobe(material, material.roughness2, geometry);
+        let (w1, w2) = (1.0 - material.weight2, material.weight2);
         let d = w1 * d1 + w2 * d2;
         let dg = w1 * d1 * g1 + w2 * d2 * g2;
-        let g = match m.masking {
+        let g = match material.masking {
             Masking::VCavity => g1,
             // Where both D vanish the D-weighted mean is 0/0: fall back to the w-weighted one.
             Masking::Smith if d > 0.0 => dg / d,
@@ -144,10 +150,12 @@ impl Lobes {
 
 /// `(D_n, G)` of one lobe of roughness `roughness`.
 #[inline(always)]
-fn lobe(m: &Material, roughness: f32, g: &Geometry) -> (f32, f32) {
-    let r = roughness.clamp(Material::MIN_ROUGHNESS, Material::MAX_ROUGHNESS);
-    let d = m.distribution.d(r, g.cos_theta_m, g.sin2_theta_m);
-    (d, m.masking.g(m.distribution, r, g))
+fn lobe(material: &Material, roughness: f32, geometry: &Geometry) -> (f32, f32) {
+    let m = Material::evaluated_roughness(roughness);
+    let d = material
+        .distribution
+        .d(m, geometry.cos_theta_m, geometry.sin2_theta_m);
+    (d, material.masking.g(material.distribution, m, geometry))
 }
 
 /// Results that would overflow `f32` saturate at `f32::MAX`: never infinite.

@@ -1,8 +1,9 @@
 //! Fresnel reflectance, unpolarized, per channel, at `c = v·h`.
 //!
-//! - Dielectric: `F = ½ (g−c)²/(g+c)² · (1 + [c(g+c)−1]²/[c(g−c)+1]²)`, `g² = η² + c² − 1`,
-//!   `F = 1` when `g² < 0` or `c = 0` (Cook & Torrance 1982, eq. in §"The Fresnel term"; Walter et al. 2007,
-//!   eq. 22).
+//! - Dielectric: `F = ½ (g−c)²/(g+c)² · (1 + [c(g+c)−1]²/[c(g−c)+1]²)` with Cook & Torrance's
+//!   `g = η cos θ_t`, `g² = η² + c² − 1` (`eta2_cos2_t` in the code, where `g` is the masking `G`),
+//!   `F = 1` when `g² < 0` or `c = 0` (Cook & Torrance 1982, §"The Fresnel term"; Walter et al.
+//!   2007, eq. 22).
 //! - Conductor: the exact reflectance of a complex index `η + i k` from the *s* and *p*
 //!   amplitudes of the complex Snell law (Born & Wolf, *Principles of Optics*, §14.2).
 //! - Schlick 1994: `F0 + (1 − F0)(1 − c)⁵`, `F0 = ((η−1)² + k²)/((η+1)² + k²)`.
@@ -71,16 +72,16 @@ pub fn reflectance_at_normal(eta: f32, k: f32) -> f32 {
 pub fn dielectric(c: f32, eta: f32) -> f32 {
     // (η−1)(η+1) rather than η² − 1: exact-ish for η close to 1, where F is tiny.
     let eta2_minus_1 = (eta - 1.0) * (eta + 1.0);
-    let g2 = eta2_minus_1 + sqr(c);
+    let eta2_cos2_t = eta2_minus_1 + sqr(c);
     // Total internal reflection, and grazing incidence. (g² = 0 with c > 0 is the critical
     // angle, where the formula below gives 1, or η = 1 with c² underflowing, where it gives 0.)
-    if g2 < 0.0 || c <= 0.0 {
+    if eta2_cos2_t < 0.0 || c <= 0.0 {
         return 1.0;
     }
     // With p = g + c, g − c = (η² − 1)/p (no cancellation of a subtraction) and
     // q = p·[c(g − c) + 1] = c(η² − 1) + p: (g − c)/(g + c) = (η² − 1)/p² and
     // [c(g + c) − 1]/[c(g − c) + 1] = (cp − 1)p/q, two divisions.
-    let p = g2.sqrt() + c;
+    let p = eta2_cos2_t.sqrt() + c;
     let q = c * eta2_minus_1 + p;
     // p² underflows only for η = 1 and c < 1e-19, where the term is 0 (not 0/0).
     let ratio = eta2_minus_1 / sqr(p).max(f32::MIN_POSITIVE);

@@ -15,15 +15,16 @@ impl Masking {
     #[inline(always)]
     #[must_use]
     pub fn g(self, distribution: Distribution, m: f32, geometry: &Geometry) -> f32 {
-        let g = geometry;
         match self {
             Masking::VCavity => {
-                let k = 2.0 * g.cos_theta_m / g.cos_theta_d;
-                (k * g.cos_theta_o).min(k * g.cos_theta_i).min(1.0)
+                let k = 2.0 * geometry.cos_theta_m / geometry.cos_theta_d;
+                (k * geometry.cos_theta_o)
+                    .min(k * geometry.cos_theta_i)
+                    .min(1.0)
             }
             Masking::Smith => {
-                let lambda_o = distribution.lambda(m, g.cos_theta_o, g.sin2_theta_o);
-                let lambda_i = distribution.lambda(m, g.cos_theta_i, g.sin2_theta_i);
+                let lambda_o = distribution.lambda(m, geometry.cos_theta_o, geometry.sin2_theta_o);
+                let lambda_i = distribution.lambda(m, geometry.cos_theta_i, geometry.sin2_theta_i);
                 1.0 / (1.0 + lambda_o + lambda_i)
             }
         }

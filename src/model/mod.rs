@@ -23,4 +23,4 @@ pub use material::{
     Distribution, Field, FieldKind, Flags, Form, Fresnel, Masking, Material, MaterialError,
 };
 pub use presets::{PRESETS, Preset};
-pub use sample::{Lobe, Sample, pdf, sample};
+pub use sample::{Lobe, Sample, is_valid_u, pdf, sample};

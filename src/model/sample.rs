@@ -21,7 +21,7 @@
 use super::eval::eval;
 use super::geometry::{Geometry, is_valid_direction};
 use super::material::{Distribution, Masking, Material};
-use super::math::{erfcx, sqr};
+use super::math::{FRAC_1_SQRT_PI, erfcx, sqr};
 use glam::Vec3;
 use std::f32::consts::{FRAC_1_PI, TAU};
 
@@ -35,7 +35,8 @@ pub enum Lobe {
     Specular = 1,
 }
 
-/// One sampled direction.
+/// One sampled direction. `#[repr(C)]`: the layout of the C `cook_torrance_sample_result`.
+#[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
     /// The direction towards the light, unit length.
@@ -48,15 +49,26 @@ pub struct Sample {
     pub lobe: Lobe,
 }
 
+/// Whether the numbers `u` of [`sample`] are each in [0, 1] (NaN is not).
+#[inline]
+#[must_use]
+pub fn is_valid_u(u: [f32; 3]) -> bool {
+    u.iter().all(|x| (0.0..=1.0).contains(x))
+}
+
 /// Luminance weights of linear Rec. 709 RGB.
 const LUMINANCE: Vec3 = Vec3::new(0.2126, 0.7152, 0.0722);
 
 /// The probability of choosing the diffuse lobe at `v`, whose cosine with the normal is
 /// `cos_theta_o > 0`.
 #[must_use]
-pub fn diffuse_probability(m: &Material, cos_theta_o: f32) -> f32 {
-    let a_d = m.diffuse.dot(LUMINANCE);
-    let a_s = (m.specular * m.fresnel.eval(cos_theta_o.min(1.0), m.eta, m.k)).dot(LUMINANCE);
+pub fn diffuse_probability(material: &Material, cos_theta_o: f32) -> f32 {
+    let a_d = material.diffuse.dot(LUMINANCE);
+    let a_s = (material.specular
+        * material
+            .fresnel
+            .eval(cos_theta_o.min(1.0), material.eta, material.k))
+    .dot(LUMINANCE);
     if a_d + a_s > 0.0 {
         a_d / (a_d + a_s)
     } else {
@@ -65,44 +77,53 @@ pub fn diffuse_probability(m: &Material, cos_theta_o: f32) -> f32 {
 }
 
 /// Whether a specular lobe of `m` samples visible normals (else `D(h)(n·h)`).
-fn samples_visible_normals(m: &Material) -> bool {
-    m.masking == Masking::Smith && m.distribution != Distribution::BlinnPhong
+fn samples_visible_normals(material: &Material) -> bool {
+    material.masking == Masking::Smith && material.distribution != Distribution::BlinnPhong
 }
 
-/// The density of half vector directions of one specular lobe of roughness `r`.
-fn half_vector_pdf(m: &Material, r: f32, g: &Geometry) -> f32 {
-    let d = m.distribution.d(r, g.cos_theta_m, g.sin2_theta_m);
-    if samples_visible_normals(m) {
+/// The density of half vector directions of one specular lobe of roughness `m`.
+fn half_vector_pdf(material: &Material, m: f32, g: &Geometry) -> f32 {
+    let d = material.distribution.d(m, g.cos_theta_m, g.sin2_theta_m);
+    if samples_visible_normals(material) {
         // D_v(h) = G1(v) max(0, v·h) D(h) / (n·v).
-        let g1 = 1.0 / (1.0 + m.distribution.lambda(r, g.cos_theta_o, g.sin2_theta_o));
+        let g1 = 1.0
+            / (1.0
+                + material
+                    .distribution
+                    .lambda(m, g.cos_theta_o, g.sin2_theta_o));
         g1 * g.cos_theta_d * d / g.cos_theta_o
     } else {
         d * g.cos_theta_m
     }
 }
 
-/// The roughness a lobe is evaluated with (as in [`eval`]).
-fn clamped(r: f32) -> f32 {
-    r.clamp(Material::MIN_ROUGHNESS, Material::MAX_ROUGHNESS)
-}
-
 /// The solid-angle density with which [`sample`] returns `l` for view direction `v` and normal
 /// `n` (any lengths, any frame). Zero below the surface and for zero or non-finite vectors.
 #[must_use]
-pub fn pdf(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
-    let Some(g) = Geometry::new(n, l, v, m.two_sided()) else {
+pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
+    let Some(g) = Geometry::new(n, l, v, material.two_sided()) else {
         return 0.0;
     };
     if !(g.cos_theta_i > 0.0 && g.cos_theta_o > 0.0) {
         return 0.0;
     }
-    let p_d = diffuse_probability(m, g.cos_theta_o);
+    let p_d = diffuse_probability(material, g.cos_theta_o);
     let diffuse = g.cos_theta_i * FRAC_1_PI;
     let specular = if g.is_reflection() {
-        let w2 = m.weight2;
-        let mut p_h = (1.0 - w2) * half_vector_pdf(m, clamped(m.roughness), &g);
+        let w2 = material.weight2;
+        let mut p_h = (1.0 - w2)
+            * half_vector_pdf(
+                material,
+                Material::evaluated_roughness(material.roughness),
+                &g,
+            );
         if w2 > 0.0 {
-            p_h += w2 * half_vector_pdf(m, clamped(m.roughness2), &g);
+            p_h += w2
+                * half_vector_pdf(
+                    material,
+                    Material::evaluated_roughness(material.roughness2),
+                    &g,
+                );
         }
         // dω_h / dω_l = 1 / (4 v·h).
         p_h / (4.0 * g.cos_theta_d)
@@ -128,7 +149,7 @@ fn frame(n: Vec3) -> (Vec3, Vec3) {
 /// `u2` in [0, 1]. A sample below the surface, or for `v` below it, fails: `pdf` and `weight`
 /// are zero (and `l` is the normal).
 #[must_use]
-pub fn sample(m: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
+pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     let failed = |n: Vec3, lobe| Sample {
         l: n,
         weight: Vec3::ZERO,
@@ -139,7 +160,7 @@ pub fn sample(m: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
         return failed(Vec3::Z, Lobe::Diffuse);
     }
     let (v, mut n) = (v.normalize(), n.normalize());
-    if m.two_sided() && n.dot(v) < 0.0 {
+    if material.two_sided() && n.dot(v) < 0.0 {
         n = -n;
     }
     let cos_theta_o = n.dot(v);
@@ -148,20 +169,22 @@ pub fn sample(m: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     }
     let (t, b) = frame(n);
     let wo = Vec3::new(t.dot(v), b.dot(v), cos_theta_o);
-    let p_d = diffuse_probability(m, cos_theta_o);
+    let p_d = diffuse_probability(material, cos_theta_o);
     let (wi, lobe) = if u[0] < p_d {
         (cosine_hemisphere(u[1], u[2]), Lobe::Diffuse)
     } else {
         let u0 = (u[0] - p_d) / (1.0 - p_d);
-        let r = clamped(if m.weight2 > 0.0 && u0 >= 1.0 - m.weight2 {
-            m.roughness2
+        let m = Material::evaluated_roughness(
+            if material.weight2 > 0.0 && u0 >= 1.0 - material.weight2 {
+                material.roughness2
+            } else {
+                material.roughness
+            },
+        );
+        let wm = if samples_visible_normals(material) {
+            visible_normal(material.distribution, m, wo, u[1], u[2])
         } else {
-            m.roughness
-        });
-        let wm = if samples_visible_normals(m) {
-            visible_normal(m.distribution, r, wo, u[1], u[2])
-        } else {
-            normal(m.distribution, r, u[1], u[2])
+            normal(material.distribution, m, u[1], u[2])
         };
         (2.0 * wo.dot(wm) * wm - wo, Lobe::Specular)
     };
@@ -169,11 +192,11 @@ pub fn sample(m: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
         return failed(n, lobe);
     }
     let l = (t * wi.x + b * wi.y + n * wi.z).normalize();
-    let p = pdf(m, n, l, v);
+    let p = pdf(material, n, l, v);
     if p.is_nan() || p <= 0.0 {
         return failed(n, lobe);
     }
-    let weight = (eval(m, n, l, v) / p).min(Vec3::splat(f32::MAX));
+    let weight = (eval(material, n, l, v) / p).min(Vec3::splat(f32::MAX));
     Sample {
         l,
         weight,
@@ -190,14 +213,14 @@ fn cosine_hemisphere(u1: f32, u2: f32) -> Vec3 {
 }
 
 /// A micro-normal distributed as `D(h)(n·h)` about `z`.
-fn normal(d: Distribution, r: f32, u1: f32, u2: f32) -> Vec3 {
+fn normal(d: Distribution, m: f32, u1: f32, u2: f32) -> Vec3 {
     let cos_theta = match d {
         // tan²θ = −m² ln(1 − u1) and m² u1/(1 − u1); u1 = 1 gives the horizon.
-        Distribution::Beckmann => 1.0 / (1.0 - sqr(r) * (-u1).ln_1p()).sqrt(),
-        Distribution::Ggx => 1.0 / (1.0 + sqr(r) * u1 / (1.0 - u1)).sqrt(),
+        Distribution::Beckmann => 1.0 / (1.0 - sqr(m) * (-u1).ln_1p()).sqrt(),
+        Distribution::Ggx => 1.0 / (1.0 + sqr(m) * u1 / (1.0 - u1)).sqrt(),
         // cos^(e+1)θ sinθ: cos θ = u1^(1/(e+2)).
         Distribution::BlinnPhong => {
-            u1.powf(1.0 / (super::distribution::blinn_phong_exponent(r) + 2.0))
+            u1.powf(1.0 / (super::distribution::blinn_phong_exponent(m) + 2.0))
         }
     };
     spherical(cos_theta, TAU * u2)
@@ -211,9 +234,9 @@ fn spherical(cos_theta: f32, phi: f32) -> Vec3 {
 }
 
 /// A micro-normal distributed as the visible normals seen from `wo` (local frame, `wo.z > 0`).
-fn visible_normal(d: Distribution, r: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
+fn visible_normal(d: Distribution, m: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
     // Stretch to the configuration of roughness 1, sample there, unstretch.
-    let stretched = Vec3::new(r * wo.x, r * wo.y, wo.z).normalize();
+    let stretched = Vec3::new(m * wo.x, m * wo.y, wo.z).normalize();
     let wm = match d {
         Distribution::Ggx => ggx_visible_normal_unit(stretched, u1, u2),
         _ => {
@@ -221,7 +244,7 @@ fn visible_normal(d: Distribution, r: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
             Vec3::new(-sx, -sy, 1.0).normalize()
         }
     };
-    Vec3::new(r * wm.x, r * wm.y, wm.z.max(1e-6)).normalize()
+    Vec3::new(m * wm.x, m * wm.y, wm.z.max(1e-6)).normalize()
 }
 
 /// Heitz 2018: a visible normal of GGX with α = 1 seen from the unit `wo`.
@@ -289,8 +312,6 @@ fn beckmann_visible_slope_unit(wo: Vec3, u1: f32, u2: f32) -> (f32, f32) {
     };
     (cos_phi * sx - sin_phi * sy, sin_phi * sx + cos_phi * sy)
 }
-
-const FRAC_1_SQRT_PI: f32 = 0.564_189_6;
 
 /// `erf(x)` from [`erfcx`]: `1 − e^{−x²} erfcx(|x|)`, odd.
 fn erf(x: f32) -> f32 {

@@ -38,8 +38,16 @@ pub fn static_lib() -> PathBuf {
     lib_dir().join("libcook_torrance.a")
 }
 
-/// The system libraries the static library needs (`rustc --print native-static-libs`).
-pub const STATIC_DEPS: [&str; 6] = ["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl"];
+/// The system libraries the static library needs after it (`rustc --print native-static-libs`),
+/// as the Makefile's `STATIC_LIBS` lists them: the one place they are written.
+pub fn static_deps() -> Vec<String> {
+    let makefile = std::fs::read_to_string(manifest_dir().join("Makefile")).expect("Makefile");
+    let line = makefile
+        .lines()
+        .find_map(|l| l.strip_prefix("STATIC_LIBS := "))
+        .expect("the Makefile sets STATIC_LIBS");
+    line.split_whitespace().map(str::to_owned).collect()
+}
 
 /// A fresh scratch folder for one test: unique to the process and the call, so that tests
 /// running in parallel never share one.
@@ -145,7 +153,7 @@ pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) 
     cmd.arg(source).arg("-o").arg(&exe);
     match link {
         Link::Static => {
-            cmd.arg(static_lib()).args(STATIC_DEPS);
+            cmd.arg(static_lib()).args(static_deps());
         }
         Link::Shared => {
             let lib = shared_lib_dir(dir);
