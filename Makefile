@@ -105,7 +105,8 @@ demo: build embree
 
 bench: build
 	mkdir -p target/c_examples
-	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -Iinclude c_examples/bench.c \
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -Iinclude -Ic_examples/common \
+	    c_examples/bench.c c_examples/common/check.c \
 	    target/release/libcook_torrance.a $(STATIC_LIBS) -o target/c_examples/bench
 	target/c_examples/bench target/bench.json
 

@@ -31,9 +31,12 @@ $(O)/basic: basic.c
 	@mkdir -p $(O)
 	$(CC) $(STRICT) $(CFLAGS) $(CT_CFLAGS) $< $(CT_LIBS) -lm -o $@
 
-$(O)/embree_demo: embree_demo.c
+# The demo: its parts in demo/, the helpers it shares with bench.c in common/.
+DEMO_SOURCES := $(sort $(wildcard demo/*.c)) $(sort $(wildcard common/*.c))
+$(O)/embree_demo: $(DEMO_SOURCES) $(wildcard demo/*.h common/*.h)
 	@mkdir -p $(O)
-	$(CC) $(STRICT) $(CFLAGS) $(CT_CFLAGS) $(EMBREE_CFLAGS) $< $(CT_LIBS) $(EMBREE_LIBS) -lpthread -lm -o $@
+	$(CC) $(STRICT) $(CFLAGS) $(CT_CFLAGS) -Icommon $(EMBREE_CFLAGS) $(DEMO_SOURCES) $(CT_LIBS) \
+	    $(EMBREE_LIBS) -lpthread -lm -o $@
 
 clean:
 	rm -f $(O)/basic $(O)/embree_demo

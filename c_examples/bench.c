@@ -17,17 +17,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "check.h"
 #include "cook_torrance.h"
+#include "rng.h"
+#include "timing.h"
+#include "vec.h"
 
 enum { REPS = 7, BIG = 4 * 1024 * 1024, MATERIALS = 8 };
-
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static int by_value(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -39,44 +36,37 @@ static double median(double *v, int n) {
     return v[n / 2];
 }
 
+/* Ends the program when a cook_torrance call made for `what` failed. */
 static void die(const char *what, cook_torrance_status s) {
-    char msg[256];
-    cook_torrance_last_error(msg, sizeof msg);
-    fprintf(stderr, "bench: %s: %s (%s)\n", what, cook_torrance_status_str(s), msg);
+    fprintf(stderr, "bench: %s: %s\n", what, cook_torrance_status_str(s));
+    check("bench", s);
     exit(EXIT_FAILURE);
 }
 
 /* ---- The lecture's formulas, written plainly as a user would from the slides. ---------- */
 
-static float plain_dot(cook_torrance_vec3 a, cook_torrance_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-static cook_torrance_vec3 plain_normalize(cook_torrance_vec3 a) {
-    float s = 1.0f / sqrtf(plain_dot(a, a));
-    cook_torrance_vec3 r = {a.x * s, a.y * s, a.z * s};
-    return r;
-}
-
 /* Cook-Torrance, physical form: Beckmann D, V-cavity G, dielectric F, Lambert. */
 static cook_torrance_rgb plain_eval(const cook_torrance_material *m, cook_torrance_vec3 n,
                                     cook_torrance_vec3 l, cook_torrance_vec3 v) {
     cook_torrance_rgb out = {0.0f, 0.0f, 0.0f};
-    n = plain_normalize(n); l = plain_normalize(l); v = plain_normalize(v);
-    float nl = plain_dot(n, l), nv = plain_dot(n, v);
+    n = normalize(n); l = normalize(l); v = normalize(v);
+    float nl = dot(n, l), nv = dot(n, v);
     if (nl <= 0.0f || nv <= 0.0f) return out;
     cook_torrance_vec3 h = {l.x + v.x, l.y + v.y, l.z + v.z};
-    h = plain_normalize(h);
-    float nh = plain_dot(n, h), vh = plain_dot(v, h);
+    h = normalize(h);
+    float nh = dot(n, h), vh = dot(v, h);
     float m2 = m->roughness * m->roughness;
     float nh2 = nh * nh;
-    float d = expf((nh2 - 1.0f) / (m2 * nh2)) / (3.14159265f * m2 * nh2 * nh2);
+    float d = expf((nh2 - 1.0f) / (m2 * nh2)) / (CT_PI * m2 * nh2 * nh2);
     float g = fminf(1.0f, fminf(2.0f * nh * nv / vh, 2.0f * nh * nl / vh));
     float eta = m->eta.r, c = vh;
     float gg = sqrtf(eta * eta + c * c - 1.0f);
     float a = (gg - c) / (gg + c), b = (c * (gg + c) - 1.0f) / (c * (gg - c) + 1.0f);
     float f = 0.5f * a * a * (1.0f + b * b);
     float spec = f * d * g / (4.0f * nv);
-    out.r = m->diffuse.r * nl / 3.14159265f + m->specular.r * spec;
-    out.g = m->diffuse.g * nl / 3.14159265f + m->specular.g * spec;
-    out.b = m->diffuse.b * nl / 3.14159265f + m->specular.b * spec;
+    out.r = m->diffuse.r * nl / CT_PI + m->specular.r * spec;
+    out.g = m->diffuse.g * nl / CT_PI + m->specular.g * spec;
+    out.b = m->diffuse.b * nl / CT_PI + m->specular.b * spec;
     return out;
 }
 
@@ -92,14 +82,11 @@ typedef struct {
     cook_torrance_sample_result *samples;
 } batch;
 
-static uint64_t state = 0x9E3779B97F4A7C15ULL;
-static float uniform(void) {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (float)(state >> 40) / 16777216.0f;
-}
+static rng inputs = {0x9E3779B97F4A7C15ULL};
+static float uniform(void) { return rng_float(&inputs); }
 
 static cook_torrance_vec3 hemisphere(void) {
-    float z = 0.05f + 0.95f * uniform(), phi = 6.2831853f * uniform(), r = sqrtf(1.0f - z * z);
+    float z = 0.05f + 0.95f * uniform(), phi = 2.0f * CT_PI * uniform(), r = sqrtf(1.0f - z * z);
     cook_torrance_vec3 w = {r * cosf(phi), r * sinf(phi), z};
     return w;
 }

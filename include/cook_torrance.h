@@ -420,24 +420,10 @@ cook_torrance_status cook_torrance_material_default(struct cook_torrance_materia
 
 /**
  * Writes the preset `name` to `*out`. Names, case-insensitive: `gold`, `silver`, `copper`,
- * `aluminium` (alias `aluminum`), `chromium`, `iron`, `titanium` (conductors), `glass`,
- * `water`, `plastic`, `diamond` (dielectrics). An unknown name gives
- * `COOK_TORRANCE_STATUS_INVALID_ARGUMENT`.
- *
- * Conductors: `eta` and `k` at 650 / 550 / 450 nm (r, g, b) from refractiveindex.info —
- * Rakić et al. 1998 (Brendel–Bormann) for gold (n 0.1830 0.4211 1.3734, k 3.4242 2.3459
- * 1.7704), silver (n 0.1594 0.1451 0.1355, k 3.9291 3.1900 2.3808), copper (n 0.2711 0.6769
- * 1.3164, k 3.6092 2.6248 2.2921) and aluminium (n 1.3456 0.9652 0.6172, k 7.4746 6.3995
- * 5.3031); Johnson & Christy for chromium (n 3.1071 3.1812 2.3230, k 3.3314 3.3291 3.1350),
- * iron (n 2.9114 2.9497 2.5845, k 3.0893 2.9318 2.7670) and titanium (n 2.7407 2.5418 2.2670,
- * k 3.8143 3.4345 3.0385). All conductors: BECKMANN, SMITH, CONDUCTOR, `roughness = 0.2`,
- * `diffuse = 0`, `specular = 1`.
- *
- * Dielectrics (DIELECTRIC Fresnel, BECKMANN, V_CAVITY, `k = 0`): glass = Schott N-BK7
- * (eta 1.5145 1.5185 1.5253, roughness 0.1, diffuse 0); water = Hale & Querry (eta 1.331
- * 1.333 1.337, roughness 0.05, diffuse 0); diamond = Phillip & Taft (eta 2.4093 2.4227
- * 2.4392, roughness 0.05, diffuse 0); plastic = eta 1.5, roughness 0.3, diffuse 0.5 (the
- * default material). Form PHYSICAL and no flags throughout.
+ * `aluminium` (alias `aluminum`), `chromium`, `iron`, `titanium` (conductors, with `eta` and
+ * `k` measured at 650 / 550 / 450 nm for r, g, b), `glass`, `water`, `plastic`, `diamond`
+ * (dielectrics). An unknown name gives `COOK_TORRANCE_STATUS_INVALID_ARGUMENT`. The README's
+ * preset table lists every value with its source; the fields of `*out` are the values.
  *
  * # Safety
  * `name` is NULL or a NUL-terminated string; `out` is NULL or points to a writable

@@ -202,8 +202,14 @@ fn demo() -> Option<&'static Path> {
     DEMO.get_or_init(|| {
         let libs = embree_libs()?;
         let dir = c::scratch("demo");
-        let source = c::manifest_dir().join("c_examples/embree_demo.c");
-        Some(c::build(&source, &dir, "embree_demo", Link::Static, &libs))
+        let sources = c::demo_sources();
+        Some(c::build_sources(
+            &sources,
+            &dir,
+            "embree_demo",
+            Link::Static,
+            &libs,
+        ))
     })
     .as_deref()
 }

@@ -487,3 +487,43 @@ mod through_the_c_abi {
         }
     }
 }
+
+/// The Rust batch API: every element of `batch::sample_aos` and `batch::pdf_aos` is the single
+/// call's, and a bad element is zeroed and reported while the others are computed.
+#[test]
+fn rust_sampling_batches_equal_single_calls() {
+    use cook_torrance::batch::{pdf_aos, sample_aos};
+    let material = Material::preset("copper").unwrap();
+    let count = 300;
+    let mut rng = Rng::new(21);
+    let mut dir = || {
+        let w = rng.unit_vector();
+        Vec3::new(w[0] as f32, w[1] as f32, w[2].abs() as f32 + 0.05)
+    };
+    let n: Vec<Vec3> = (0..count).map(|_| dir()).collect();
+    let mut v: Vec<Vec3> = (0..count).map(|_| dir()).collect();
+    let l: Vec<Vec3> = (0..count).map(|_| dir()).collect();
+    let mut u: Vec<[f32; 3]> = (0..count as u64).map(|i| uniforms(5, i)).collect();
+    v[7] = Vec3::ZERO;
+    u[11][2] = 1.5;
+    let mut samples = vec![model::sample(&material, Vec3::Z, Vec3::Z, [0.5; 3]); count];
+    let error = sample_aos(&material, &n, &v, &u, &mut samples).unwrap_err();
+    assert_eq!((error.first, error.argument, error.count), (7, "v", 2));
+    let mut pdfs = vec![-1.0f32; count];
+    let error = pdf_aos(&material, &n, &l, &v, &mut pdfs).unwrap_err();
+    assert_eq!((error.first, error.argument, error.count), (7, "v", 1));
+    for i in 0..count {
+        if i == 7 || i == 11 {
+            assert_eq!(samples[i].pdf, 0.0);
+            assert_eq!(samples[i].weight, Vec3::ZERO);
+            continue;
+        }
+        assert_eq!(
+            samples[i],
+            model::sample(&material, n[i], v[i], u[i]),
+            "{i}"
+        );
+        assert_eq!(pdfs[i], model::pdf(&material, n[i], l[i], v[i]), "{i}");
+    }
+    assert_eq!(pdfs[7], 0.0);
+}

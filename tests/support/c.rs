@@ -142,6 +142,33 @@ pub enum Link {
 /// Compiles the C99 program `source` (a file) into `dir/name`, strict warnings, linked as `link`;
 /// `extra` (flags or further libraries) comes last.
 pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) -> PathBuf {
+    build_sources(&[source.to_path_buf()], dir, name, link, extra)
+}
+
+/// The sources of the Embree demo: every `.c` file of `c_examples/demo` and
+/// `c_examples/common`, in name order, as the README's `cc` line takes them.
+pub fn demo_sources() -> Vec<PathBuf> {
+    let mut sources = Vec::new();
+    for folder in ["c_examples/demo", "c_examples/common"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(manifest_dir().join(folder))
+            .expect("c_examples folder")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "c"))
+            .collect();
+        files.sort();
+        sources.extend(files);
+    }
+    sources
+}
+
+/// [`build`] for a program of several source files.
+pub fn build_sources(
+    sources: &[PathBuf],
+    dir: &Path,
+    name: &str,
+    link: Link,
+    extra: &[&str],
+) -> PathBuf {
     let exe = dir.join(name);
     let mut cmd = Command::new("cc");
     cmd.arg("-std=c99")
@@ -149,8 +176,10 @@ pub fn build(source: &Path, dir: &Path, name: &str, link: Link, extra: &[&str]) 
         .arg("-O1")
         .arg("-g")
         .arg("-I")
-        .arg(include_dir());
-    cmd.arg(source).arg("-o").arg(&exe);
+        .arg(include_dir())
+        .arg("-I")
+        .arg(manifest_dir().join("c_examples/common"));
+    cmd.args(sources).arg("-o").arg(&exe);
     match link {
         Link::Static => {
             cmd.arg(static_lib()).args(static_deps());
