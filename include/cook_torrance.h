@@ -28,58 +28,74 @@
 
 
 /**
- * `COOK_TORRANCE_FORM_*`: `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form
- * (Walter et al. 2007; Cook–Torrance's SIGGRAPH 1981 printing). The default.
+ * Flag bit: if `n·v < 0`, `n` is negated before evaluation.
+ */
+#define COOK_TORRANCE_FLAG_TWO_SIDED 1
+
+/**
+ * The version of the ABI described by this header; `cook_torrance_abi_version()` returns the
+ * version of the library actually loaded.
+ */
+#define COOK_TORRANCE_ABI_VERSION 1
+
+/**
+ * `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form (Walter et
+ * al. 2007; Cook–Torrance's SIGGRAPH 1981 printing). The default.
  */
 #define COOK_TORRANCE_FORM_PHYSICAL 0
 
 /**
- * `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG 1(1),
- * 1982: four times the physical specular term.
+ * `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in
+ * ACM TOG 1(1), 1982: four times the physical specular term.
  */
 #define COOK_TORRANCE_FORM_TOG1982 1
 
 /**
- * `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`: the lecture's `I = amb + dif + k_s I_s S`,
- * `S = F·D·G/(n·v)`. Equals π × PHYSICAL.
+ * `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`: the lecture's
+ * `I = amb + dif + k_s I_s S`, `S = F·D·G/(n·v)`. Equals π × PHYSICAL.
  */
 #define COOK_TORRANCE_FORM_LECTURE 2
 
 /**
- * `COOK_TORRANCE_DISTRIBUTION_*`: Beckmann, `D_n = exp(−tan²δ/m²)/(π m² cos⁴δ)`; `m` is the
- * RMS slope of the facets. The default.
+ * Beckmann (1963), the distribution of Cook & Torrance,
+ * `D_n = exp(−tan²δ/m²)/(π m² cos⁴δ)`; `m` is the RMS slope of the facets. The
+ * default.
  */
 #define COOK_TORRANCE_DISTRIBUTION_BECKMANN 0
 
 /**
- * GGX (Trowbridge–Reitz), `D_n = m²/(π cos⁴δ (m² + tan²δ)²)`; `m` is α.
+ * GGX (Trowbridge–Reitz 1975, Walter et al. 2007),
+ * `D_n = m²/(π cos⁴δ (m² + tan²δ)²)`; `m` is α.
  */
 #define COOK_TORRANCE_DISTRIBUTION_GGX 1
 
 /**
- * Blinn–Phong, `D_n = (e + 2)/(2π) cos^e δ` with `e = max(0, 2/m² − 2)`.
+ * Blinn–Phong (Blinn 1977), area-normalized, `D_n = (e + 2)/(2π) cos^e δ` with
+ * `e = max(0, 2/m² − 2)`.
  */
 #define COOK_TORRANCE_DISTRIBUTION_BLINN_PHONG 2
 
 /**
- * `COOK_TORRANCE_MASKING_*`: the V-cavity term of Cook–Torrance and Blinn,
- * `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`. The default.
+ * The V-cavity term of Torrance–Sparrow and Blinn 1977, used by Cook &
+ * Torrance: `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`. The default.
  */
 #define COOK_TORRANCE_MASKING_V_CAVITY 0
 
 /**
- * Height-correlated Smith, `G = 1/(1 + Λ(v) + Λ(l))`, with the exact `Λ` of the distribution.
+ * Height-correlated Smith (Heitz 2014), `G = 1/(1 + Λ(v) + Λ(l))`, with the
+ * exact `Λ` of the distribution.
  */
 #define COOK_TORRANCE_MASKING_SMITH 1
 
 /**
- * `COOK_TORRANCE_FRESNEL_*`: exact unpolarized dielectric Fresnel with real index `eta`.
+ * Exact unpolarized Fresnel reflectance of a dielectric with real index `eta`.
  * The default.
  */
 #define COOK_TORRANCE_FRESNEL_DIELECTRIC 0
 
 /**
- * Exact unpolarized Fresnel for the complex index `eta + i k`.
+ * Exact unpolarized Fresnel reflectance of a conductor with complex index
+ * `eta + i k`.
  */
 #define COOK_TORRANCE_FRESNEL_CONDUCTOR 1
 
@@ -94,25 +110,14 @@
 #define COOK_TORRANCE_FRESNEL_ONE 3
 
 /**
- * Flag bit: if `n·v < 0`, `n` is negated before evaluation.
- */
-#define COOK_TORRANCE_FLAG_TWO_SIDED 1
-
-/**
- * `COOK_TORRANCE_LOBE_*`: the lobe a sample was drawn from: diffuse.
+ * The Lambertian lobe.
  */
 #define COOK_TORRANCE_LOBE_DIFFUSE 0
 
 /**
- * The specular lobe.
+ * One of the specular lobes.
  */
 #define COOK_TORRANCE_LOBE_SPECULAR 1
-
-/**
- * The version of the ABI described by this header; `cook_torrance_abi_version()` returns the
- * version of the library actually loaded.
- */
-#define COOK_TORRANCE_ABI_VERSION 1
 
 /**
  * The result of every fallible function. Values are never reused or renumbered.

@@ -3,7 +3,7 @@
 
 mod support;
 
-use cook_torrance::ffi::cook_torrance_material;
+use cook_torrance::ffi::generated_declarations;
 use std::path::Path;
 use support::c;
 
@@ -40,7 +40,7 @@ fn generate() -> Vec<u8> {
     let mut config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("cbindgen.toml");
     config.after_includes = Some(version_block());
     let generated = c::scratch("header").join("generated.rs");
-    std::fs::write(&generated, cook_torrance_material::RUST_DECLARATION).expect("write");
+    std::fs::write(&generated, generated_declarations()).expect("write");
     let mut fresh = Vec::new();
     cbindgen::Builder::new()
         .with_config(config)
@@ -299,24 +299,13 @@ fn the_prefix_scan_finds_unprefixed_declarations() {
     assert!(names.iter().any(|n| n == "cook_torrance_fine"));
 }
 
-/// `VCavity` → `V_CAVITY`, `Tog1982` → `TOG1982`.
-fn screaming(variant: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in variant.chars().enumerate() {
-        if c.is_uppercase() && i > 0 {
-            out.push('_');
-        }
-        out.push(c.to_ascii_uppercase());
-    }
-    out
-}
-
 /// The `#define COOK_TORRANCE_{group}_* value` constants of the header.
 fn header_constants(header: &str, group: &str) -> Vec<(String, u32)> {
     let prefix = format!("#define COOK_TORRANCE_{group}_");
     header
         .lines()
-        .filter_map(|l| l.strip_prefix(&prefix))
+        .filter_map(|l| l.strip_prefix("#define "))
+        .filter(|l| l.starts_with(&prefix["#define ".len()..]))
         .map(|rest| {
             let (name, value) = rest.split_once(' ').expect("a value");
             (name.to_string(), value.trim().parse().expect("an integer"))
@@ -326,23 +315,38 @@ fn header_constants(header: &str, group: &str) -> Vec<(String, u32)> {
 
 #[test]
 fn the_header_has_one_constant_per_model_enumeration_value() {
-    use cook_torrance::model::{Distribution, Form, Fresnel, Masking};
+    use cook_torrance::model::{Distribution, Form, Fresnel, Lobe, Masking};
     let header = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("include/cook_torrance.h"),
     )
     .expect("header");
-    fn values<T: std::fmt::Debug + Copy>(all: &[T], value: fn(T) -> u32) -> Vec<(String, u32)> {
+    fn values<T: Copy>(
+        all: &[T],
+        c_name: fn(T) -> &'static str,
+        value: fn(T) -> u32,
+    ) -> Vec<(String, u32)> {
         all.iter()
-            .map(|&v| (screaming(&format!("{v:?}")), value(v)))
+            .map(|&v| (c_name(v).to_string(), value(v)))
             .collect()
     }
     let groups = [
-        ("FORM", values(Form::ALL, |v| v as u32)),
-        ("DISTRIBUTION", values(Distribution::ALL, |v| v as u32)),
-        ("MASKING", values(Masking::ALL, |v| v as u32)),
-        ("FRESNEL", values(Fresnel::ALL, |v| v as u32)),
+        ("FORM", values(Form::ALL, Form::c_name, |v| v as u32)),
+        (
+            "DISTRIBUTION",
+            values(Distribution::ALL, Distribution::c_name, |v| v as u32),
+        ),
+        (
+            "MASKING",
+            values(Masking::ALL, Masking::c_name, |v| v as u32),
+        ),
+        (
+            "FRESNEL",
+            values(Fresnel::ALL, Fresnel::c_name, |v| v as u32),
+        ),
+        ("LOBE", values(Lobe::ALL, Lobe::c_name, |v| v as u32)),
     ];
     for (group, model) in groups {
+        assert!(!model.is_empty());
         assert_eq!(
             header_constants(&header, group),
             model,

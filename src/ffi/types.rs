@@ -1,7 +1,8 @@
 //! The plain-data types and constants of the C ABI.
 
 use crate::model::{
-    Distribution, Flags, Form, Fresnel, Masking, Material, Sample, Terms, material_fields,
+    Distribution, Flags, Form, Fresnel, Lobe, Masking, Material, Sample, Terms, abi_enums,
+    material_fields,
 };
 use glam::Vec3;
 use std::mem::{align_of, offset_of, size_of};
@@ -26,47 +27,31 @@ pub enum cook_torrance_status {
     Panic = 5,
 }
 
-/// `COOK_TORRANCE_FORM_*`: `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form
-/// (Walter et al. 2007; Cook–Torrance's SIGGRAPH 1981 printing). The default.
-pub const COOK_TORRANCE_FORM_PHYSICAL: u32 = 0;
-/// `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG 1(1),
-/// 1982: four times the physical specular term.
-pub const COOK_TORRANCE_FORM_TOG1982: u32 = 1;
-/// `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`: the lecture's `I = amb + dif + k_s I_s S`,
-/// `S = F·D·G/(n·v)`. Equals π × PHYSICAL.
-pub const COOK_TORRANCE_FORM_LECTURE: u32 = 2;
+/// Declares the `COOK_TORRANCE_*` constant of every value of the table of `abi_enums!`, and
+/// their Rust declarations as text for cbindgen (which does not expand macros).
+macro_rules! define_c_constants {
+    ($(
+        $(#[doc = $doc:literal])*
+        $ty:ident { $($(#[doc = $vdoc:literal])* $variant:ident = $value:literal => $c_name:ident,)+ }
+    )+) => {
+        $($(
+            $(#[doc = $vdoc])*
+            pub const $c_name: u32 = $value;
+            const _: () = assert!($ty::$variant as u32 == $c_name);
+        )+)+
 
-/// `COOK_TORRANCE_DISTRIBUTION_*`: Beckmann, `D_n = exp(−tan²δ/m²)/(π m² cos⁴δ)`; `m` is the
-/// RMS slope of the facets. The default.
-pub const COOK_TORRANCE_DISTRIBUTION_BECKMANN: u32 = 0;
-/// GGX (Trowbridge–Reitz), `D_n = m²/(π cos⁴δ (m² + tan²δ)²)`; `m` is α.
-pub const COOK_TORRANCE_DISTRIBUTION_GGX: u32 = 1;
-/// Blinn–Phong, `D_n = (e + 2)/(2π) cos^e δ` with `e = max(0, 2/m² − 2)`.
-pub const COOK_TORRANCE_DISTRIBUTION_BLINN_PHONG: u32 = 2;
-
-/// `COOK_TORRANCE_MASKING_*`: the V-cavity term of Cook–Torrance and Blinn,
-/// `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`. The default.
-pub const COOK_TORRANCE_MASKING_V_CAVITY: u32 = 0;
-/// Height-correlated Smith, `G = 1/(1 + Λ(v) + Λ(l))`, with the exact `Λ` of the distribution.
-pub const COOK_TORRANCE_MASKING_SMITH: u32 = 1;
-
-/// `COOK_TORRANCE_FRESNEL_*`: exact unpolarized dielectric Fresnel with real index `eta`.
-/// The default.
-pub const COOK_TORRANCE_FRESNEL_DIELECTRIC: u32 = 0;
-/// Exact unpolarized Fresnel for the complex index `eta + i k`.
-pub const COOK_TORRANCE_FRESNEL_CONDUCTOR: u32 = 1;
-/// Schlick's `F0 + (1 − F0)(1 − c)⁵`, `F0 = ((η−1)² + k²)/((η+1)² + k²)`.
-pub const COOK_TORRANCE_FRESNEL_SCHLICK: u32 = 2;
-/// `F = 1`, for energy tests and teaching.
-pub const COOK_TORRANCE_FRESNEL_ONE: u32 = 3;
+        /// The Rust declarations of the enumeration constants, as text.
+        const ENUM_CONSTANTS_DECLARATION: &str = concat!($($(
+            $("///", $vdoc, "\n",)* "pub const ", stringify!($c_name), ": u32 = ",
+            stringify!($value), ";\n",
+        )+)+);
+    };
+}
+abi_enums!(define_c_constants);
 
 /// Flag bit: if `n·v < 0`, `n` is negated before evaluation.
 pub const COOK_TORRANCE_FLAG_TWO_SIDED: u32 = 1;
-
-/// `COOK_TORRANCE_LOBE_*`: the lobe a sample was drawn from: diffuse.
-pub const COOK_TORRANCE_LOBE_DIFFUSE: u32 = 0;
-/// The specular lobe.
-pub const COOK_TORRANCE_LOBE_SPECULAR: u32 = 1;
+const _: () = assert!(Flags::TWO_SIDED.bits() == COOK_TORRANCE_FLAG_TWO_SIDED);
 
 /// The version of the ABI described by this header; `cook_torrance_abi_version()` returns the
 /// version of the library actually loaded.
@@ -177,9 +162,8 @@ macro_rules! define_c_material {
         }
 
         impl cook_torrance_material {
-            /// This struct's Rust declaration, for cbindgen (see `tests/header.rs`).
-            #[doc(hidden)]
-            pub const RUST_DECLARATION: &'static str = concat!(
+            /// This struct's Rust declaration, for cbindgen.
+            const RUST_DECLARATION: &'static str = concat!(
                 $("///", $struct_doc, "\n",)+
                 "#[repr(C)]\npub struct cook_torrance_material {\n",
                 $($("    ///", $doc, "\n",)* "    pub ", stringify!($field), ": ",
@@ -375,4 +359,16 @@ impl From<Terms> for cook_torrance_terms {
             diffuse: t.diffuse.into(),
         }
     }
+}
+
+/// The Rust text of what this module declares through macros (the enumeration constants and
+/// `cook_torrance_material`), which cbindgen cannot see: `tests/header.rs` hands it to cbindgen
+/// with the module's own source.
+#[doc(hidden)]
+#[must_use]
+pub fn generated_declarations() -> String {
+    format!(
+        "{ENUM_CONSTANTS_DECLARATION}\n{}",
+        cook_torrance_material::RUST_DECLARATION
+    )
 }

@@ -7,89 +7,10 @@
 //! conversion, its layout assertions and the enumeration checks that run before a C material is
 //! seen as a [`Material`]. So a value of this type always holds known enum values.
 
+pub use super::enums::{Distribution, Form, Fresnel, Masking};
 use glam::Vec3;
 use std::fmt;
 use std::mem::offset_of;
-
-/// Declares a `#[repr(u32)]` enumeration of the ABI with its explicit values, and generates
-/// `ALL` (every variant, in value order) and `from_u32`.
-macro_rules! abi_enum {
-    (
-        $(#[$meta:meta])*
-        pub enum $ty:ident { $($(#[$vmeta:meta])* $variant:ident = $value:literal,)+ }
-    ) => {
-        $(#[$meta])*
-        #[repr(u32)]
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-        pub enum $ty { $($(#[$vmeta])* $variant = $value,)+ }
-
-        impl $ty {
-            /// Every variant, in the order of their values.
-            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
-
-            /// The variant whose explicit value is `value`, or `None` for an unknown value.
-            #[inline]
-            #[must_use]
-            pub const fn from_u32(value: u32) -> Option<Self> {
-                $(if value == $value { return Some(Self::$variant); })+
-                None
-            }
-        }
-    };
-}
-
-abi_enum! {
-    /// What `eval` returns: which normalization of the specular term, and how the diffuse term
-    /// is scaled. See the crate documentation for the formulas.
-    pub enum Form {
-        /// `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form of Walter et al.
-        /// 2007.
-        Physical = 0,
-        /// `(n·l)·[kd/π + ks·(F/π)·D·G/((n·l)(n·v))]` with `D = π·D_n`, as printed in ACM TOG
-        /// 1982: four times the physical specular term.
-        Tog1982 = 1,
-        /// `kd·(n·l) + ks·F·D·G/(n·v)` with `D = (π/4)·D_n`, the lecture's `S = F·D·G/(n·v)`:
-        /// π times the physical form.
-        Lecture = 2,
-    }
-}
-
-abi_enum! {
-    /// The microfacet normal distribution.
-    pub enum Distribution {
-        /// Beckmann (1963), the distribution of Cook & Torrance; `m` is the RMS slope.
-        Beckmann = 0,
-        /// Trowbridge–Reitz (1975), called GGX by Walter et al. 2007; `m` is α.
-        Ggx = 1,
-        /// Blinn–Phong (Blinn 1977), area-normalized, with exponent `e = 2/m² − 2`.
-        BlinnPhong = 2,
-    }
-}
-
-abi_enum! {
-    /// The shadowing–masking term.
-    pub enum Masking {
-        /// The V-cavity term of Torrance–Sparrow and Blinn 1977, used by Cook & Torrance:
-        /// `G = min(1, 2(n·h)(n·v)/(v·h), 2(n·h)(n·l)/(v·h))`.
-        VCavity = 0,
-        /// Height-correlated Smith (Heitz 2014): `G = 1/(1 + Λ(v) + Λ(l))`.
-        Smith = 1,
-    }
-}
-
-abi_enum! {
-    /// The Fresnel term, evaluated per channel at `c = v·h`.
-    pub enum Fresnel {
-        /// Exact unpolarized Fresnel reflectance of a dielectric with real index `eta`.
-        Dielectric = 0,
-        /// Exact unpolarized Fresnel reflectance of a conductor with complex index `eta + i k`.
-        Conductor = 1,
-        /// Schlick's approximation with `F0` from `eta` and `k`.
-        Schlick = 2,
-        /// `F = 1`, for energy tests and teaching.
-        One = 3,
-    }
-}
 
 /// Flag bits of a material.
 #[repr(transparent)]

@@ -1,10 +1,15 @@
 //! The reflectance model in pure Rust: no `unsafe`, no FFI types.
 //!
-//! Conventions: `n` is the surface normal, `l` points from the surface towards the light, `v`
-//! towards the viewer. In the notation of pbrt, `θ_i` is the angle of `l` from `n`, `θ_o` that
-//! of `v` and `θ_m` that of the half vector `h = normalize(l + v)`.
+//! Names, the same in every file (the README maps them to the C API): `n` is the surface
+//! normal, `l` points from the surface towards the light and `v` towards the viewer, in any
+//! frame; in the local frame of a lobe (`z = n`) they are `wi` and `wo`, and the half vector
+//! (a micro-normal) is `wm`. In the notation of pbrt, `θ_i` is the angle of `l` from `n`, `θ_o`
+//! that of `v`, `θ_m` that of `wm` and `θ_d` the angle between `v` and `wm`. A [`Material`] is
+//! called `material`; `m` is always a roughness (Cook & Torrance's symbol); the cosines of one
+//! configuration are its `geometry` ([`Geometry`]); `g` is the masking term `G`.
 
 pub mod distribution;
+pub mod enums;
 pub mod eval;
 pub mod fresnel;
 pub mod geometry;
@@ -14,6 +19,7 @@ pub mod math;
 pub mod presets;
 pub mod sample;
 
+pub(crate) use enums::abi_enums;
 pub(crate) use eval::eval_geometry_channels;
 pub use eval::{Terms, eval, eval_geometry, eval_terms};
 pub use fresnel::is_grey;

@@ -18,22 +18,13 @@
 //! [`pdf`] is the exact solid-angle density of [`sample`], lobe choices included. It integrates
 //! to the probability that a sample is valid (lands above the surface), not necessarily 1.
 
+pub use super::enums::Lobe;
 use super::eval::eval;
 use super::geometry::{Geometry, is_valid_direction};
 use super::material::{Distribution, Masking, Material};
 use super::math::{FRAC_1_SQRT_PI, erfcx, sqr};
 use glam::Vec3;
 use std::f32::consts::{FRAC_1_PI, TAU};
-
-/// The lobe a sample was drawn from.
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Lobe {
-    /// The Lambertian lobe.
-    Diffuse = 0,
-    /// One of the specular lobes.
-    Specular = 1,
-}
 
 /// One sampled direction. `#[repr(C)]`: the layout of the C `cook_torrance_sample_result`.
 #[repr(C)]
