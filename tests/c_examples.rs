@@ -236,24 +236,13 @@ fn demo_matches_the_golden_image() {
         &["--spp", "1", "--bounces", "1", "--threads", "2"],
     ]
     .concat();
-    let picture = image::open(render("golden", &args)).unwrap().to_rgb8();
+    let picture = render("golden", &args);
     let golden_path = c::manifest_dir().join("tests/golden/demo-320x180.png");
     if std::env::var_os("BLESS").is_some() {
-        picture.save(&golden_path).unwrap();
+        std::fs::copy(&picture, &golden_path).unwrap();
         return;
     }
-    let golden = image::open(&golden_path)
-        .expect("tests/golden/demo-320x180.png")
-        .to_rgb8();
-    assert_eq!(picture.dimensions(), golden.dimensions());
-    let diffs: Vec<i32> = picture
-        .as_raw()
-        .iter()
-        .zip(golden.as_raw())
-        .map(|(a, b)| (*a as i32 - *b as i32).abs())
-        .collect();
-    let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
-    let max = *diffs.iter().max().unwrap();
+    let (mean, max) = support::picture::difference(&picture, &golden_path);
     assert!(
         mean <= 1.0 && max <= 64,
         "differs from the golden image: mean {mean:.3}, max {max} (BLESS=1 rewrites it)"

@@ -44,6 +44,7 @@ typedef struct { vec3 position; rgb intensity; } light;
 typedef struct {
     RTCDevice device;
     RTCScene scene;
+    char embree_version[64]; /* "Embree library 4.4.0, headers 4.2.0" */
     unsigned ground_geom, spheres_geom, mesh_geom;
     cook_torrance_material materials[MAX_MATERIALS];
     unsigned material_count;

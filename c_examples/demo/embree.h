@@ -15,6 +15,8 @@
 #  include <embree3/rtcore.h>
 #endif
 
+#include <stddef.h>
+
 #include "vec.h"
 
 /* Traces the ray from `origin` along `dir`, starting at `tnear`, into *hit; whether it hit
@@ -23,5 +25,9 @@ int ray_hit(RTCScene scene, vec3 origin, vec3 dir, float tnear, struct RTCRayHit
 
 /* Whether the segment from `origin` along `dir` up to `far` is blocked. */
 int ray_blocked(RTCScene scene, vec3 origin, vec3 dir, float far);
+
+/* Describes the library behind `device` and the headers the demo was compiled with into
+ * `text`; whether they can work together (the same major version, the library not older). */
+int embree_version_check(RTCDevice device, char *text, size_t len);
 
 #endif

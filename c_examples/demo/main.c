@@ -36,7 +36,7 @@
 
 int ok(cook_torrance_status status) { return check(DEMO, status); }
 
-/* The summary a run prints: what was traced, how fast, and where the time went. */
+/* The summary a run prints: what was traced, how fast, where the time went, and on what. */
 static void print_summary(const render_job *job, const options *o) {
     unsigned long long rays = job->primary_rays + job->shadow_rays + job->bounce_rays;
     double busy = job->embree_seconds + job->shading_seconds, wall = job->wall_seconds;
@@ -48,6 +48,7 @@ static void print_summary(const render_job *job, const options *o) {
     printf("time wall %.3f s; of the threads' time, embree %.1f%%, cook_torrance %.1f%%\n", wall,
            busy > 0 ? 100.0 * job->embree_seconds / busy : 0.0,
            busy > 0 ? 100.0 * job->shading_seconds / busy : 0.0);
+    printf("%s\n", job->s->embree_version);
     printf("wrote %s\n", o->out);
 }
 

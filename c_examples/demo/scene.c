@@ -120,6 +120,10 @@ int build_scene(scene *s, const options *o, mesh *m) {
         return 0;
     }
     rtcSetDeviceErrorFunction(s->device, embree_error, NULL);
+    if (!embree_version_check(s->device, s->embree_version, sizeof s->embree_version)) {
+        fprintf(stderr, DEMO ": %s do not go together\n", s->embree_version);
+        return 0;
+    }
     s->scene = rtcNewScene(s->device);
     s->spheres_geom = s->mesh_geom = s->ground_geom = RTC_INVALID_GEOMETRY_ID;
     if (!strcmp(o->scene, "furnace")) {
