@@ -222,3 +222,171 @@ fn rust_api_checks_the_pixel_count() {
     assert!(e.to_string().contains("rgb holds 5 floats"), "{e}");
     assert!(!Path::new("/tmp/never.png").exists());
 }
+
+/// Pixel values across the whole `f32` range, non-finite ones included.
+const EXTREMES: [f32; 12] = [
+    0.0,
+    f32::from_bits(1), // 2^-149
+    1e-39,
+    f32::MIN_POSITIVE,
+    6.2e-31,
+    0.18,
+    1.0,
+    1e30,
+    f32::MAX,
+    -1.0,
+    f32::INFINITY,
+    f32::NAN,
+];
+const EXPOSURES: [f32; 9] = [
+    -1000.0, -200.0, -128.0, -0.5, 0.0, 1.0, 128.0, 200.0, 1000.0,
+];
+
+/// `x · 2^exposure` in `f64` with the documented treatment of non-finite pixels (NaN is 0,
+/// `±∞` is `±FLT_MAX`): the value every format must store, or its nearest representable.
+fn exact_exposed(x: f32, exposure: f32) -> f64 {
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        f64::from(x).clamp(-f64::from(f32::MAX), f64::from(f32::MAX))
+    };
+    if x == 0.0 {
+        return 0.0;
+    }
+    x * 2f64.powf(f64::from(exposure))
+}
+
+/// Every format stores the correctly rounded value of every finite pixel at every exposure, or
+/// the nearest value it holds, and treats NaN and infinities the same way.
+#[test]
+fn every_format_stores_every_value_at_every_exposure() {
+    let dir = support::c::scratch("extremes");
+    // One pixel per value, each channel the same value: a picture of 12 × 1.
+    let rgb: Vec<f32> = EXTREMES.iter().flat_map(|&x| [x, x, x]).collect();
+    let width = EXTREMES.len() as u32;
+    // RGBE: m · 2^(E − 136), m ≤ 255, 1 ≤ E ≤ 255.
+    let hdr_max = 255.0 * 2f64.powi(119);
+    let hdr_step = |v: f64| 2f64.powi(((v.log2().floor() as i32 + 1 + 128).clamp(1, 255)) - 136);
+    for exposure in EXPOSURES {
+        for ext in ["exr", "hdr", "png"] {
+            let path = dir.join(format!("x{exposure}.{ext}"));
+            assert_eq!(
+                write(&path, &rgb, width, 1, exposure),
+                S::Ok,
+                "{}",
+                last_error()
+            );
+            let decoded = image::open(&path).unwrap();
+            for (i, &x) in EXTREMES.iter().enumerate() {
+                let want = exact_exposed(x, exposure);
+                let what = format!("{ext}, pixel {x:e}, exposure {exposure}");
+                match ext {
+                    "exr" => {
+                        let got = decoded.to_rgb32f().as_raw()[3 * i];
+                        let nearest = want.clamp(-f64::from(f32::MAX), f64::from(f32::MAX)) as f32;
+                        assert_eq!(got, nearest, "{what}");
+                        assert!(!got.is_nan(), "{what}");
+                    }
+                    "hdr" => {
+                        let got = f64::from(decoded.to_rgb32f().as_raw()[3 * i]);
+                        let want = want.max(0.0);
+                        if want >= hdr_max {
+                            assert_eq!(got, hdr_max, "{what}");
+                        } else if want > 0.0 {
+                            assert!(
+                                (got - want).abs() <= 0.5 * hdr_step(want),
+                                "{what}: {got:e}"
+                            );
+                        } else {
+                            assert_eq!(got, 0.0, "{what}");
+                        }
+                    }
+                    _ => {
+                        let got = decoded.to_rgb8().as_raw()[3 * i];
+                        let linear = want.clamp(0.0, 1.0);
+                        assert_eq!(f64::from(got), (srgb(linear) * 255.0).round(), "{what}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A picture written under a file-size limit fails with an I/O error (the system's message,
+/// no file left), in every format; the limit is set in a child process running this test.
+#[test]
+fn write_failures_are_io_in_every_format() {
+    const CHILD: &str = "COOK_TORRANCE_IMAGE_WRITE_CHILD";
+    if let Some(dir) = std::env::var_os(CHILD) {
+        let dir = Path::new(&dir);
+        let rgb: Vec<f32> = (0..64 * 64 * 3).map(|i| (i % 97) as f32 / 97.0).collect();
+        for ext in ["png", "exr", "hdr"] {
+            let path = dir.join(format!("big.{ext}"));
+            let status = write(&path, &rgb, 64, 64, 0.0);
+            println!("{ext} {status:?} {}", last_error());
+        }
+        return;
+    }
+    use std::os::unix::process::CommandExt;
+    let dir = support::c::scratch("fsize");
+    let mut child = std::process::Command::new(std::env::current_exe().unwrap());
+    child
+        .args([
+            "--exact",
+            "write_failures_are_io_in_every_format",
+            "--nocapture",
+        ])
+        .env(CHILD, &dir);
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        child.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: 1024,
+                rlim_max: 1024,
+            };
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let out = support::c::run_ok(&mut child);
+    for ext in ["png", "exr", "hdr"] {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(&format!("{ext} ")))
+            .unwrap_or_else(|| panic!("{out}"));
+        assert!(
+            line.starts_with(&format!("{ext} Io cook_torrance_image_write: cannot write")),
+            "{line}"
+        );
+        assert!(line.contains("File too large"), "{line}");
+    }
+    assert!(
+        entries(&dir).is_empty(),
+        "no partial files: {:?}",
+        entries(&dir)
+    );
+}
+
+/// The longest file name the file system takes is written: the temporary name beside it is
+/// short.
+#[test]
+fn the_longest_file_name_is_written() {
+    let dir = support::c::scratch("long-name");
+    let rgb = [0.5f32; 3 * 4];
+    for ext in ["png", "exr", "hdr"] {
+        let name = format!("{}.{ext}", "n".repeat(255 - 1 - ext.len()));
+        assert_eq!(name.len(), 255);
+        let path = dir.join(&name);
+        assert_eq!(write(&path, &rgb, 2, 2, 0.0), S::Ok, "{}", last_error());
+        assert!(path.exists());
+    }
+    assert_eq!(
+        entries(&dir).len(),
+        3,
+        "nothing else left: {:?}",
+        entries(&dir)
+    );
+}

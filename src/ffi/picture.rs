@@ -11,13 +11,19 @@ use std::path::Path;
 /// Writes a `width × height` picture of linear RGB triples `rgb` (row-major, top row first,
 /// `width * height * 3` floats), scaled by `2^exposure`, to the file `path`. The format comes
 /// from the extension, in any case: `.png` is sRGB-encoded (the IEC 61966-2-1 curve) 8-bit,
-/// clamped to [0, 1] after exposure; `.exr` (OpenEXR) and `.hdr` (Radiance) are linear float.
+/// clamped to [0, 1] after exposure; `.exr` (OpenEXR, 32-bit float) and `.hdr` (Radiance RGBE)
+/// are linear. Every format stores the correctly rounded value of each pixel times
+/// `2^exposure` (formed in double precision), or the nearest value it holds: EXR saturates at
+/// `±FLT_MAX`; HDR stores 0 for negative values and below its range (`2^-136`), and its largest
+/// value (`255·2^119`) above it. NaN pixels are stored as 0 and `±∞` as `±FLT_MAX`, in every
+/// format.
 ///
 /// Errors: NULL `path` or `rgb` (`COOK_TORRANCE_STATUS_NULL_POINTER`); zero or overflowing
-/// dimensions, an unknown extension, a path that is not UTF-8, a non-finite exposure
-/// (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`); a file that cannot be created or written
-/// (`COOK_TORRANCE_STATUS_IO`, with the system's message in the last error). The file is
-/// written under a temporary name and renamed, so a failure leaves no partial file.
+/// dimensions, an unknown extension, a path that is not UTF-8, a non-finite exposure, a picture
+/// the encoder refuses (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`); a file that cannot be created
+/// or written, whatever the reason (`COOK_TORRANCE_STATUS_IO`, with the system's message in the
+/// last error). The file is written under a short temporary name beside it and renamed, so a
+/// failure leaves no partial file.
 ///
 /// # Safety
 /// `path` is NULL or a NUL-terminated string; `rgb` is NULL or points to

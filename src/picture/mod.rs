@@ -1,13 +1,24 @@
 //! Writing linear RGB pictures: PNG (sRGB-encoded, 8 bits, clamped after exposure) and
 //! OpenEXR / Radiance HDR (linear float), chosen by the file's extension.
 //!
-//! The file is written beside its destination under a temporary name and renamed into place,
-//! so that a failure leaves no partial file behind.
+//! Every format stores, for every finite pixel and exposure, the correctly rounded value of
+//! `pixel · 2^exposure` (formed in `f64`, where it is exact), or the nearest value the format
+//! holds: PNG clamps to [0, 1] before its sRGB curve; EXR keeps 32-bit floats, subnormals and
+//! negatives included, and saturates at `±FLT_MAX`; HDR ([`rgbe`]) stores 0 for negatives and
+//! below its range and its largest value above it. Non-finite pixels are treated alike in all
+//! three: NaN as 0, `±∞` as `±FLT_MAX`.
+//!
+//! The picture is encoded in memory, then written beside its destination under a short
+//! temporary name and renamed into place: a failure leaves no partial file behind, every
+//! failure to write is an I/O error, and the temporary name fits wherever the destination's
+//! does.
+
+pub mod rgbe;
 
 use image::{ColorType, ImageFormat};
 use std::fmt;
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// Why a picture could not be written.
@@ -97,13 +108,34 @@ pub fn srgb_encode(linear: f32) -> f32 {
     }
 }
 
-/// A linear value scaled by `scale`, clamped to `[0, 1]` (NaN to 0), sRGB-encoded to 8 bits.
+/// A linear value clamped to `[0, 1]` (NaN to 0), sRGB-encoded to 8 bits.
 #[inline]
 #[must_use]
-pub fn to_srgb8(linear: f32, scale: f32) -> u8 {
-    let x = linear * scale;
-    let x = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+pub fn to_srgb8(linear: f32) -> u8 {
+    let x = if linear.is_nan() {
+        0.0
+    } else {
+        linear.clamp(0.0, 1.0)
+    };
     (srgb_encode(x) * 255.0).round() as u8
+}
+
+/// `x · scale` rounded once to `f32`, with the treatment of the module documentation: NaN is 0,
+/// `±∞` is `±FLT_MAX`, and results beyond `f32` saturate at `±FLT_MAX`.
+#[inline]
+#[must_use]
+pub fn exposed(x: f32, scale: f64) -> f32 {
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(-f32::MAX, f32::MAX)
+    };
+    if x == 0.0 {
+        // 0 · ∞ (an exposure beyond f64) is still 0.
+        return 0.0;
+    }
+    let max = f64::from(f32::MAX);
+    (f64::from(x) * scale).clamp(-max, max) as f32
 }
 
 /// Writes the `width × height` linear RGB picture `rgb` (row-major, top row first), scaled by
@@ -129,11 +161,14 @@ pub fn write(
     if !exposure.is_finite() {
         return Err(PictureError::BadExposure);
     }
-    let scale = exposure.exp2();
+    let scale = f64::from(exposure).exp2();
+    let exposed: Vec<f32> = rgb.iter().map(|&x| exposed(x, scale)).collect();
+    let bytes = encode(format, &exposed, width, height)?;
+    let io_error = |e| PictureError::Io(path.into(), e);
     let temporary = temporary_path(path);
-    let result = encode(&temporary, path, format, rgb, width, height, scale).and_then(|()| {
-        std::fs::rename(&temporary, path).map_err(|e| PictureError::Io(path.into(), e))
-    });
+    let result = write_file(&temporary, &bytes)
+        .and_then(|()| std::fs::rename(&temporary, path))
+        .map_err(io_error);
     if result.is_err() {
         // Nothing to report if the temporary file was never created.
         let _ = std::fs::remove_file(&temporary);
@@ -141,42 +176,40 @@ pub fn write(
     result
 }
 
-/// Writes the picture to `temporary`; errors name `destination`, the file the caller asked for.
+/// The file's bytes in `format` (an in-memory encoding can fail only for the picture itself).
 fn encode(
-    temporary: &Path,
-    destination: &Path,
     format: ImageFormat,
-    rgb: &[f32],
+    exposed: &[f32],
     width: u32,
     height: u32,
-    scale: f32,
-) -> Result<(), PictureError> {
-    let io_error = |e| PictureError::Io(destination.into(), e);
-    let mut file = BufWriter::new(File::create(temporary).map_err(io_error)?);
+) -> Result<Vec<u8>, PictureError> {
+    if format == ImageFormat::Hdr {
+        return Ok(rgbe::file(exposed, width, height));
+    }
+    let mut out = io::Cursor::new(Vec::new());
     let encoded = if format == ImageFormat::Png {
-        let bytes: Vec<u8> = rgb.iter().map(|&x| to_srgb8(x, scale)).collect();
-        image::write_buffer_with_format(&mut file, &bytes, width, height, ColorType::Rgb8, format)
+        let bytes: Vec<u8> = exposed.iter().map(|&x| to_srgb8(x)).collect();
+        image::write_buffer_with_format(&mut out, &bytes, width, height, ColorType::Rgb8, format)
     } else {
-        let floats: Vec<f32> = rgb.iter().map(|&x| x * scale).collect();
-        let bytes: Vec<u8> = floats.iter().flat_map(|x| x.to_ne_bytes()).collect();
-        image::write_buffer_with_format(&mut file, &bytes, width, height, ColorType::Rgb32F, format)
+        let bytes: Vec<u8> = exposed.iter().flat_map(|x| x.to_ne_bytes()).collect();
+        image::write_buffer_with_format(&mut out, &bytes, width, height, ColorType::Rgb32F, format)
     };
-    encoded.map_err(|e| match e {
-        image::ImageError::IoError(e) => io_error(e),
-        other => PictureError::Encoding(other),
-    })?;
-    file.flush().map_err(io_error)?;
-    file.get_ref().sync_all().map_err(io_error)
+    encoded.map_err(PictureError::Encoding)?;
+    Ok(out.into_inner())
 }
 
-/// A name beside `path`, unique to this process and call.
+/// Creates `path` and writes `bytes` to it, durably.
+fn write_file(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let mut file = File::create(path)?;
+    file.write_all(bytes)?;
+    file.sync_all()
+}
+
+/// A name beside `path`, unique to this process and call, and short (at most 30 bytes), so that
+/// it fits wherever `path` does.
 fn temporary_path(path: &Path) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
     static NEXT: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let unique = NEXT.fetch_add(1, Ordering::Relaxed);
-    path.with_file_name(format!(".{name}.{}.{unique}.partial", std::process::id()))
+    path.with_file_name(format!(".ct-{:x}-{unique:x}.tmp", std::process::id()))
 }
