@@ -1,10 +1,11 @@
 //! The local geometry of one evaluation: the cosines and sines the formulas need.
 //!
-//! Directions arrive in any frame and need not be unit length. The three dot products and the
-//! three lengths are formed in `f64`, where products of `f32` numbers are exact, and every
-//! cosine is rounded once to `f32`: `n·v` of a grazing direction keeps its relative precision,
-//! and the cosine of a half vector close to `n` its absolute precision (about 1e-15), which is
-//! what a sharp highlight's `tan²θ_m/m²` needs.
+//! Directions arrive in any frame and need not be unit length. The dot products, the three
+//! lengths and the half vector are formed in `f64`, where products of `f32` numbers are exact,
+//! and every cosine is rounded once to `f32`: `n·v` of a grazing direction keeps its relative
+//! precision, the cosine of a half vector close to `n` its absolute precision (about 1e-15),
+//! which is what a sharp highlight's `tan²θ_m/m²` needs, and `v·h` of a grazing mirror
+//! configuration (`l → −v`) its relative precision.
 
 use glam::Vec3;
 
@@ -55,8 +56,8 @@ impl Geometry {
         let (n, l, v) = (n.as_dvec3(), l.as_dvec3(), v.as_dvec3());
         // Products of f32 values are exact in f64 and every finite f32 vector squares without
         // overflow or underflow there, so the dots below are accurate to a few f64 ulps of
-        // |a||b|: grazing cosines keep their relative precision. No vector is normalized; the
-        // half vector enters only through |h|² = |l̂ + v̂|² = 2 (1 + l̂·v̂).
+        // |a||b|: grazing cosines keep their relative precision, and scaling a vector by a power
+        // of two changes no bit of the result.
         let (r_n, r_l, r_v) = (
             recip_sqrt(n.length_squared()),
             recip_sqrt(l.length_squared()),
@@ -64,7 +65,6 @@ impl Geometry {
         );
         let cos_theta_i = n.dot(l) * (r_n * r_l);
         let cos_theta_o = n.dot(v) * (r_n * r_v);
-        let cos_theta_lv = l.dot(v) * (r_l * r_v);
         // Two-sided: n → −n when v is behind it.
         let flip = if two_sided && cos_theta_o < 0.0 {
             -1.0
@@ -72,12 +72,17 @@ impl Geometry {
             1.0
         };
         let (cos_theta_i, cos_theta_o) = (flip * cos_theta_i, flip * cos_theta_o);
-        // 1 + l̂·v̂ >= 0 up to rounding; l = −v has no half vector (|h| = 0).
-        let one_plus_lv = (1.0 + cos_theta_lv).max(0.0);
-        let has_half = one_plus_lv > 0.0;
-        let h_h = 2.0 * one_plus_lv;
+        // The half vector h = l̂ + v̂ as a vector (not normalized): |h|² as a sum of squares
+        // keeps its relative precision where 2 (1 + l̂·v̂) would cancel, as l → −v at grazing
+        // mirror configurations (|h|² = 4 cos²θ there).
+        let h = l * r_l + v * r_v;
+        let h_h = h.length_squared();
+        // l = −v (or a multiple) has no half vector; what is left of l̂ + v̂ there is the
+        // rounding of the normalizations (|h|² ~ 1e-30), far below any configuration of f32
+        // inputs (|h|² >= 4e-16 for cosines down to 1e-8).
+        let has_half = h_h > 1e-24;
         let r_h = recip_sqrt(h_h);
-        // n̂·h = n̂·l̂ + n̂·v̂ and v̂·h = 1 + l̂·v̂ = |h|²/2.
+        // n̂·ĥ = (n̂·l̂ + n̂·v̂)/|h| and v̂·ĥ = |h|/2.
         let cos_theta_m = ((cos_theta_i + cos_theta_o) * r_h).clamp(-1.0, 1.0);
         let cos_theta_d = (0.5 * h_h * r_h).min(1.0);
         let (cos_theta_i, cos_theta_o) =

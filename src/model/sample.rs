@@ -136,9 +136,11 @@ fn frame(n: Vec3) -> (Vec3, Vec3) {
     )
 }
 
-/// Samples a direction `l` for view direction `v` and normal `n` with the numbers `u0`, `u1`,
-/// `u2` in [0, 1]. A sample below the surface, or for `v` below it, fails: `pdf` and `weight`
-/// are zero (and `l` is the normal).
+/// Samples a direction `l` for view direction `v` and normal `n` (any lengths, any frame) with
+/// the numbers `u0`, `u1`, `u2` in [0, 1]. A sample below the surface, or for `v` below it,
+/// fails: `pdf` and `weight` are zero (and `l` is the unit normal). Otherwise `pdf` is
+/// [`pdf`]`(material, n, l, v)` and `weight` is [`eval`]`(material, n, l, v) / pdf`, at the
+/// caller's own `n` and `v`: the two agree for any lengths.
 #[must_use]
 pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     let failed = |n: Vec3, lobe| Sample {
@@ -150,28 +152,38 @@ pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     if !(is_valid_direction(n) && is_valid_direction(v)) {
         return failed(Vec3::Z, Lobe::Diffuse);
     }
-    let (v, mut n) = (v.normalize(), n.normalize());
-    if material.two_sided() && n.dot(v) < 0.0 {
-        n = -n;
-    }
-    let cos_theta_o = n.dot(v);
+    // The cosine at v exactly as `pdf` computes it (the same bits), so that the lobe
+    // probabilities agree; then the two-sided flip.
+    let cos_theta_o = Geometry::from_directions(n, v, v, false).cos_theta_o;
+    let flip = material.two_sided() && cos_theta_o < 0.0;
+    let (cos_theta_o, sign) = if flip {
+        (-cos_theta_o, -1.0)
+    } else {
+        (cos_theta_o, 1.0)
+    };
+    // Unit vectors from f64, where every f32 vector's length is representable: the frame does
+    // not depend on the lengths of n and v (scaling them by a power of two changes no bit).
+    let unit = |w: Vec3| w.as_dvec3().normalize().as_vec3();
+    let (n_hat, v_hat) = (sign * unit(n), unit(v));
     if cos_theta_o <= 0.0 {
-        return failed(n, Lobe::Diffuse);
+        return failed(n_hat, Lobe::Diffuse);
     }
-    let (t, b) = frame(n);
-    let wo = Vec3::new(t.dot(v), b.dot(v), cos_theta_o);
+    let (t, b) = frame(n_hat);
+    let wo = Vec3::new(t.dot(v_hat), b.dot(v_hat), cos_theta_o);
     let p_d = diffuse_probability(material, cos_theta_o);
-    let (wi, lobe) = if u[0] < p_d {
+    // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with p_d = 1 included).
+    let choose_diffuse = p_d >= 1.0 || (p_d > 0.0 && u[0] < p_d);
+    let (wi, lobe) = if choose_diffuse {
         (cosine_hemisphere(u[1], u[2]), Lobe::Diffuse)
     } else {
         let u0 = (u[0] - p_d) / (1.0 - p_d);
-        let m = Material::evaluated_roughness(
-            if material.weight2 > 0.0 && u0 >= 1.0 - material.weight2 {
-                material.roughness2
-            } else {
-                material.roughness
-            },
-        );
+        let w2 = material.weight2;
+        let second = w2 >= 1.0 || (w2 > 0.0 && u0 >= 1.0 - w2);
+        let m = Material::evaluated_roughness(if second {
+            material.roughness2
+        } else {
+            material.roughness
+        });
         let wm = if samples_visible_normals(material) {
             visible_normal(material.distribution, m, wo, u[1], u[2])
         } else {
@@ -180,12 +192,12 @@ pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
         (2.0 * wo.dot(wm) * wm - wo, Lobe::Specular)
     };
     if wi.z.is_nan() || wi.z <= 0.0 {
-        return failed(n, lobe);
+        return failed(n_hat, lobe);
     }
-    let l = (t * wi.x + b * wi.y + n * wi.z).normalize();
+    let l = (t * wi.x + b * wi.y + n_hat * wi.z).normalize();
     let p = pdf(material, n, l, v);
     if p.is_nan() || p <= 0.0 {
-        return failed(n, lobe);
+        return failed(n_hat, lobe);
     }
     let weight = (eval(material, n, l, v) / p).min(Vec3::splat(f32::MAX));
     Sample {

@@ -212,7 +212,10 @@ pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
         n = scale(n, -1.0);
     }
     let h = normalize(add(l, v));
-    let (nl, nv, nh, vh) = (dot(n, l), dot(n, v), dot(n, h), dot(v, h));
+    // v·h = |l + v|/2 for unit l and v: free of the cancellation of (1 + l·v)/|l + v| as
+    // l → −v.
+    let vh = 0.5 * dot(add(l, v), add(l, v)).sqrt();
+    let (nl, nv, nh) = (dot(n, l), dot(n, v), dot(n, h));
     let mut t = Terms {
         n_dot_l: nl,
         n_dot_v: nv,
