@@ -8,7 +8,7 @@ use cook_torrance::ffi::*;
 use cook_torrance::model::{self, Distribution, Fresnel, Lobe, Masking, Material};
 use cook_torrance_status as S;
 use glam::Vec3;
-use support::reference as r;
+use support::reference::{self as r, V};
 use support::rng::Rng;
 
 fn c_vec(w: Vec3) -> cook_torrance_vec3 {
@@ -304,11 +304,22 @@ fn opposite_directions_have_no_half_vector() {
     }
 }
 
-/// `l` and `v` both grazing with `h = n`: the specular peak keeps its value down to cosines of
-/// 1e-8, for roughness 1e-4 to 1, against the f64 reference.
+/// `l` and `v` both grazing with `h = n`, the normal along `z` and in random rotated frames:
+/// the specular value keeps its accuracy down to cosines of 1e-8, for roughness 1e-4 to 1,
+/// against the reference (whose geometry is double-double) at the exact f32 inputs, wherever
+/// it is at least 1e-6 of the lobe's peak.
 #[test]
 fn grazing_mirror_configurations_keep_their_peak() {
     let mut worst: f64 = 0.0;
+    let mut rng = Rng::new(0x6A2);
+    let mut rotations: Vec<[V; 3]> = vec![[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]];
+    for _ in 0..6 {
+        let z = rng.unit_vector();
+        let a = r::normalize(r::add(rng.unit_vector(), r::scale(z, 0.0)));
+        let x = r::normalize(cross64(a, z));
+        rotations.push([x, cross64(z, x), z]);
+    }
+    let mut checked = 0;
     for distribution in [Distribution::Beckmann, Distribution::Ggx] {
         for masking in [Masking::VCavity, Masking::Smith] {
             for m in [1e-4f32, 1e-3, 0.01, 0.1, 0.3, 1.0] {
@@ -319,26 +330,55 @@ fn grazing_mirror_configurations_keep_their_peak() {
                     diffuse: Vec3::ZERO,
                     ..Material::DEFAULT
                 };
-                for c in [1e-3f32, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
+                for c in [1e-3f64, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
                     let s = (1.0 - c * c).sqrt();
-                    let (n, l, v) = (Vec3::Z, Vec3::new(-s, 0.0, c), Vec3::new(s, 0.0, c));
-                    let got = model::eval(&material, n, l, v);
-                    let want = r::eval(&material, r::from_f32(n), r::from_f32(l), r::from_f32(v));
-                    let want = want.total();
-                    assert!(want[0] > 0.0);
-                    let e = support::relative_error(got.x as f64, want[0], f64::MIN_POSITIVE);
-                    worst = worst.max(e);
-                    assert!(
-                        e <= 1e-5,
-                        "{distribution:?} {masking:?} m = {m}, cos = {c}: {} vs {}",
-                        got.x,
-                        want[0]
-                    );
+                    for [x, y, z] in &rotations {
+                        let frame = |w: V| {
+                            r::add(
+                                r::add(r::scale(*x, w[0]), r::scale(*y, w[1])),
+                                r::scale(*z, w[2]),
+                            )
+                        };
+                        let (n, l, v) = (
+                            frame([0.0, 0.0, 1.0]),
+                            frame([-s, 0.0, c]),
+                            frame([s, 0.0, c]),
+                        );
+                        let (n32, l32, v32) = (r::to_f32(n), r::to_f32(l), r::to_f32(v));
+                        let got = model::eval(&material, n32, l32, v32);
+                        let exact = |w: Vec3| r::from_f32(w);
+                        let want = r::eval(&material, exact(n32), exact(l32), exact(v32)).total();
+                        // The peak of this lobe: the mirror of the input v about the input n.
+                        let (nn, vv) = (r::normalize(exact(n32)), r::normalize(exact(v32)));
+                        let mirror = r::add(r::scale(nn, 2.0 * r::dot(nn, vv)), r::scale(vv, -1.0));
+                        let peak = r::eval(&material, nn, mirror, vv).total()[0].max(want[0]);
+                        if !(want[0] >= 1e-6 * peak) {
+                            continue;
+                        }
+                        let e = support::relative_error(got.x as f64, want[0], 1e-6 * peak);
+                        worst = worst.max(e);
+                        checked += 1;
+                        assert!(
+                            e <= 1e-5,
+                            "{distribution:?} {masking:?} m = {m}, cos = {c}, frame {z:?}: {} vs {} (peak {peak})",
+                            got.x,
+                            want[0]
+                        );
+                    }
                 }
             }
         }
     }
-    eprintln!("grazing mirrors: largest relative error {worst:.2e}");
+    assert!(checked > 600, "{checked}");
+    eprintln!("grazing mirrors: {checked} configurations, largest relative error {worst:.2e}");
+}
+
+fn cross64(a: V, b: V) -> V {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// The lobe a sample reports always had a positive probability of being chosen, for every

@@ -7,7 +7,7 @@
 //! which is what a sharp highlight's `tan²θ_m/m²` needs, and `v·h` of a grazing mirror
 //! configuration (`l → −v`) its relative precision.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// Cosines and squared sines of the angles of one configuration, in the notation of pbrt:
 /// `θ_i` is the angle of `l` (incident, towards the light), `θ_o` that of `v` (outgoing, towards
@@ -55,16 +55,16 @@ impl Geometry {
     pub fn from_directions(n: Vec3, l: Vec3, v: Vec3, two_sided: bool) -> Self {
         let (n, l, v) = (n.as_dvec3(), l.as_dvec3(), v.as_dvec3());
         // Products of f32 values are exact in f64 and every finite f32 vector squares without
-        // overflow or underflow there, so the dots below are accurate to a few f64 ulps of
-        // |a||b|: grazing cosines keep their relative precision, and scaling a vector by a power
-        // of two changes no bit of the result.
+        // overflow or underflow there; the dots are summed without error ([`exact_dot`]), so a
+        // grazing cosine keeps its relative precision in any frame, and scaling a vector by a
+        // power of two changes no bit of the result.
         let (r_n, r_l, r_v) = (
             recip_sqrt(n.length_squared()),
             recip_sqrt(l.length_squared()),
             recip_sqrt(v.length_squared()),
         );
-        let cos_theta_i = n.dot(l) * (r_n * r_l);
-        let cos_theta_o = n.dot(v) * (r_n * r_v);
+        let cos_theta_i = exact_dot(n, l) * (r_n * r_l);
+        let cos_theta_o = exact_dot(n, v) * (r_n * r_v);
         // Two-sided: n → −n when v is behind it.
         let flip = if two_sided && cos_theta_o < 0.0 {
             -1.0
@@ -72,15 +72,22 @@ impl Geometry {
             1.0
         };
         let (cos_theta_i, cos_theta_o) = (flip * cos_theta_i, flip * cos_theta_o);
-        // The half vector h = l̂ + v̂ as a vector (not normalized): |h|² as a sum of squares
-        // keeps its relative precision where 2 (1 + l̂·v̂) would cancel, as l → −v at grazing
-        // mirror configurations (|h|² = 4 cos²θ there).
-        let h = l * r_l + v * r_v;
-        let h_h = h.length_squared();
-        // l = −v (or a multiple) has no half vector; what is left of l̂ + v̂ there is the
-        // rounding of the normalizations (|h|² ~ 1e-30), far below any configuration of f32
-        // inputs (|h|² >= 4e-16 for cosines down to 1e-8).
-        let has_half = h_h > 1e-24;
+        // |h|² = |l̂ + v̂|² = 2 (1 + l̂·v̂). As l → −v (grazing mirror configurations) the sum
+        // cancels; there Lagrange's identity gives it without: 1 + l̂·v̂ = |l̂ × v̂|²/(1 − l̂·v̂),
+        // the cross product's components being differences of exact products. l = −v (or any
+        // exact negative multiple) has no half vector: |h|² = 0.
+        let cos_theta_lv = exact_dot(l, v) * (r_l * r_v);
+        let r_lv = r_l * r_v;
+        let sin2_theta_lv = l.cross(v).length_squared() * (r_lv * r_lv);
+        let one_minus_lv = 1.0 - cos_theta_lv;
+        // 1/(1 − l̂·v̂) as the square of a reciprocal square root: no division.
+        let recip_one_minus_lv = sqr64(recip_sqrt(one_minus_lv.max(1.0)));
+        let h_h = if cos_theta_lv < 0.0 {
+            2.0 * sin2_theta_lv * recip_one_minus_lv
+        } else {
+            2.0 * (1.0 + cos_theta_lv)
+        };
+        let has_half = h_h > 0.0;
         let r_h = recip_sqrt(h_h);
         // n̂·ĥ = (n̂·l̂ + n̂·v̂)/|h| and v̂·ĥ = |h|/2.
         let cos_theta_m = ((cos_theta_i + cos_theta_o) * r_h).clamp(-1.0, 1.0);
@@ -108,6 +115,31 @@ impl Geometry {
             && self.cos_theta_m > 0.0
             && self.cos_theta_d > 0.0
     }
+}
+
+/// `x²` in f64.
+#[inline(always)]
+fn sqr64(x: f64) -> f64 {
+    x * x
+}
+
+/// `a·b` for vectors whose component products are exact in f64 (products of f32 numbers),
+/// summed by error-free transformations (Knuth's two-sum): the exact dot product rounded about
+/// once, even where it is far smaller than `|a||b|` (a grazing cosine in a rotated frame).
+#[inline(always)]
+fn exact_dot(a: DVec3, b: DVec3) -> f64 {
+    let (x, y, z) = (a.x * b.x, a.y * b.y, a.z * b.z);
+    let (s, e1) = two_sum(x, y);
+    let (t, e2) = two_sum(s, z);
+    t + (e1 + e2)
+}
+
+/// `(s, e)` with `s = fl(a + b)` and `s + e = a + b` exactly (Knuth 1969).
+#[inline(always)]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let b_virtual = s - a;
+    (s, (a - (s - b_virtual)) + (b - b_virtual))
 }
 
 /// `sin²θ = (1 − cos θ)(1 + cos θ)` from an f64 cosine, rounded to f32. The cosine's absolute

@@ -7,6 +7,7 @@ pub mod c;
 pub mod picture;
 pub mod chi2;
 pub mod combinations;
+pub mod exact;
 pub mod quadrature;
 pub mod reference;
 pub mod rng;

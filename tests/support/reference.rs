@@ -190,32 +190,11 @@ impl Terms {
     }
 }
 
-fn sine(c: f64, a: V, b: V) -> f64 {
-    // |a × b| for unit vectors, exact where 1 − c² would cancel.
-    let x = [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ];
-    let s = dot(x, x).sqrt();
-    if c.abs() < 0.5 {
-        (1.0 - c * c).sqrt()
-    } else {
-        s
-    }
-}
-
 /// The reference evaluation of `m` (whose roughness must lie in the unclamped range).
 pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
-    let (mut n, l, v) = (normalize(n), normalize(l), normalize(v));
-    if m.two_sided() && dot(n, v) < 0.0 {
-        n = scale(n, -1.0);
-    }
-    let h = normalize(add(l, v));
-    // v·h = |l + v|/2 for unit l and v: free of the cancellation of (1 + l·v)/|l + v| as
-    // l → −v.
-    let vh = 0.5 * dot(add(l, v), add(l, v)).sqrt();
-    let (nl, nv, nh) = (dot(n, l), dot(n, v), dot(n, h));
+    // The geometry in double-double arithmetic (`exact`), the formulas in f64.
+    let a = super::exact::angles(n, l, v, m.two_sided());
+    let (nl, nv, nh, vh) = (a.nl, a.nv, a.nh, a.vh);
     let mut t = Terms {
         n_dot_l: nl,
         n_dot_v: nv,
@@ -226,9 +205,9 @@ pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
     if nl <= 0.0 || nv <= 0.0 {
         return t;
     }
-    let (sl, sv) = (sine(nl, n, l), sine(nv, n, v));
+    let (sl, sv) = (a.sin_l, a.sin_v);
     let lobe = |rough: f64| -> (f64, f64) {
-        let d = d(m.distribution, rough, nh, sine(nh, n, h));
+        let d = d(m.distribution, rough, nh, a.sin_h);
         let g = match m.masking {
             Masking::VCavity => (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0),
             Masking::Smith => {
