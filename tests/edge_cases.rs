@@ -352,7 +352,7 @@ fn grazing_mirror_configurations_keep_their_peak() {
                         let (nn, vv) = (r::normalize(exact(n32)), r::normalize(exact(v32)));
                         let mirror = r::add(r::scale(nn, 2.0 * r::dot(nn, vv)), r::scale(vv, -1.0));
                         let peak = r::eval(&material, nn, mirror, vv).total()[0].max(want[0]);
-                        if !(want[0] >= 1e-6 * peak) {
+                        if want[0] < 1e-6 * peak {
                             continue;
                         }
                         let e = support::relative_error(got.x as f64, want[0], 1e-6 * peak);
