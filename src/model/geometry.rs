@@ -76,8 +76,9 @@ impl Geometry {
         // cancels; there Lagrange's identity gives it without: 1 + l̂·v̂ = |l̂ × v̂|²/(1 − l̂·v̂),
         // the cross product's components being differences of exact products. l = −v (or any
         // exact negative multiple) has no half vector: |h|² = 0.
-        let cos_theta_lv = exact_dot(l, v) * (r_l * r_v);
+        // (l̂·v̂ itself needs no exact sum: neither branch below cancels on it.)
         let r_lv = r_l * r_v;
+        let cos_theta_lv = l.dot(v) * r_lv;
         let sin2_theta_lv = l.cross(v).length_squared() * (r_lv * r_lv);
         let one_minus_lv = 1.0 - cos_theta_lv;
         // 1/(1 − l̂·v̂) as the square of a reciprocal square root: no division.
