@@ -17,7 +17,7 @@ fn fresnel_at_normal_incidence_is_the_f0_formula() {
     for eta in [1.0001f32, 1.1, 1.333, 1.5, 2.42, 4.0] {
         let want = ((eta as f64 - 1.0) / (eta as f64 + 1.0)).powi(2);
         assert!(
-            relative_error(dielectric(1.0, eta) as f64, want, 1e-12) < 1e-5,
+            relative_error(dielectric(1.0, 0.0, eta) as f64, want, 1e-12) < 1e-5,
             "dielectric eta {eta}"
         );
     }
@@ -45,7 +45,7 @@ fn fresnel_at_normal_incidence_is_the_f0_formula() {
 fn fresnel_at_grazing_incidence_is_one() {
     for eta in [1.01f32, 1.333, 1.5, 2.42] {
         assert!(
-            (dielectric(0.0, eta) - 1.0).abs() < 1e-6,
+            (dielectric(0.0, 0.0, eta) - 1.0).abs() < 1e-6,
             "dielectric {eta}"
         );
         assert_eq!(schlick(0.0, reflectance_at_normal(eta, 0.0)), 1.0);
@@ -70,7 +70,7 @@ fn fresnel_at_grazing_incidence_is_one() {
 fn fresnel_of_no_interface_is_zero_at_every_angle() {
     let cosines = [1e-45f32, 1e-38, 1e-30, 1e-19, 7.45e-9, 1e-6, 1e-3, 0.5, 1.0];
     for c in cosines {
-        assert_eq!(dielectric(c, 1.0), 0.0, "dielectric c = {c}");
+        assert_eq!(dielectric(c, 0.0, 1.0), 0.0, "dielectric c = {c}");
         assert!(conductor(c, 1.0, 0.0) < 1e-10, "conductor c = {c}");
         for (eta, k) in [
             (1.0f32 + 1e-7, 0.0f32),
@@ -78,7 +78,7 @@ fn fresnel_of_no_interface_is_zero_at_every_angle() {
             (1.0, 1e-7),
             (1e-3, 0.0),
         ] {
-            for f in [dielectric(c, eta), conductor(c, eta, k)] {
+            for f in [dielectric(c, 0.0, eta), conductor(c, eta, k)] {
                 assert!(
                     (0.0..=1.0).contains(&f),
                     "F = {f} at c = {c}, eta {eta}, k {k}"

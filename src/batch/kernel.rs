@@ -462,6 +462,7 @@ struct GeometryBlock {
     cos_theta_o: [f32; BLOCK],
     cos_theta_m: [f32; BLOCK],
     cos_theta_d: [f32; BLOCK],
+    cos_theta_d_lo: [f32; BLOCK],
     sin2_theta_i: [f32; BLOCK],
     sin2_theta_o: [f32; BLOCK],
     sin2_theta_m: [f32; BLOCK],
@@ -475,6 +476,7 @@ impl Default for GeometryBlock {
             cos_theta_o: [0.0; BLOCK],
             cos_theta_m: [0.0; BLOCK],
             cos_theta_d: [0.0; BLOCK],
+            cos_theta_d_lo: [0.0; BLOCK],
             sin2_theta_i: [0.0; BLOCK],
             sin2_theta_o: [0.0; BLOCK],
             sin2_theta_m: [0.0; BLOCK],
@@ -496,6 +498,7 @@ impl GeometryBlock {
             self.cos_theta_o[k] = g.cos_theta_o;
             self.cos_theta_m[k] = g.cos_theta_m;
             self.cos_theta_d[k] = g.cos_theta_d;
+            self.cos_theta_d_lo[k] = g.cos_theta_d_lo;
             self.sin2_theta_i[k] = g.sin2_theta_i;
             self.sin2_theta_o[k] = g.sin2_theta_o;
             self.sin2_theta_m[k] = g.sin2_theta_m;
@@ -514,6 +517,7 @@ impl GeometryBlock {
             cos_theta_o: self.cos_theta_o[k],
             cos_theta_m: self.cos_theta_m[k],
             cos_theta_d: self.cos_theta_d[k],
+            cos_theta_d_lo: self.cos_theta_d_lo[k],
             sin2_theta_i: self.sin2_theta_i[k],
             sin2_theta_o: self.sin2_theta_o[k],
             sin2_theta_m: self.sin2_theta_m[k],

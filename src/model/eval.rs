@@ -103,9 +103,13 @@ pub(crate) fn eval_geometry_channels(
     let lobes = Lobes::new(material, geometry);
     terms.d = d_scale * lobes.d;
     terms.g = lobes.g;
-    terms.f = material
-        .fresnel
-        .eval_channels(geometry.cos_theta_d, material.eta, material.k, grey);
+    terms.f = material.fresnel.eval_channels(
+        geometry.cos_theta_d,
+        geometry.cos_theta_d_lo,
+        material.eta,
+        material.k,
+        grey,
+    );
     terms.specular =
         saturate(material.specular * terms.f * (specular_scale * lobes.dg / geometry.cos_theta_o));
     terms.diffuse = saturate(material.diffuse * (diffuse_scale * geometry.cos_theta_i));

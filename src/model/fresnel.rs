@@ -22,34 +22,44 @@ impl Fresnel {
     #[inline(always)]
     #[must_use]
     pub fn eval(self, cos_theta: f32, eta: Vec3, k: Vec3) -> Vec3 {
-        self.eval_channels(cos_theta, eta, k, is_grey(eta, k))
+        self.eval_channels(cos_theta, 0.0, eta, k, is_grey(eta, k))
     }
 
-    /// [`Fresnel::eval`], told whether the three channels share one index (`grey ==
-    /// is_grey(eta, k)`, which the caller may know once for many evaluations): then `F` is
+    /// [`Fresnel::eval`] at the cosine `cos_theta + cos_theta_lo` (the f32 cosine and what it
+    /// leaves of a more precise one), told whether the three channels share one index (`grey
+    /// == is_grey(eta, k)`, which the caller may know once for many evaluations): then `F` is
     /// evaluated once, with the same result.
     #[inline(always)]
     #[must_use]
-    pub(crate) fn eval_channels(self, cos_theta: f32, eta: Vec3, k: Vec3, grey: bool) -> Vec3 {
+    pub(crate) fn eval_channels(
+        self,
+        cos_theta: f32,
+        cos_theta_lo: f32,
+        eta: Vec3,
+        k: Vec3,
+        grey: bool,
+    ) -> Vec3 {
         let eta = eta.clamp(Vec3::splat(MIN_INDEX), Vec3::splat(MAX_INDEX));
         let k = k.clamp(Vec3::ZERO, Vec3::splat(MAX_INDEX));
-        let per_channel = |f: fn(f32, f32, f32) -> f32| {
-            if grey {
-                return Vec3::splat(f(cos_theta, eta.x, k.x));
-            }
-            Vec3::new(
-                f(cos_theta, eta.x, k.x),
-                f(cos_theta, eta.y, k.y),
-                f(cos_theta, eta.z, k.z),
-            )
-        };
+        let (c, c_lo) = (cos_theta, cos_theta_lo);
         match self {
-            Fresnel::Dielectric => per_channel(|c, eta, _| dielectric(c, eta)),
-            Fresnel::Conductor => per_channel(conductor),
-            Fresnel::Schlick => per_channel(|c, eta, k| schlick(c, reflectance_at_normal(eta, k))),
+            Fresnel::Dielectric => per_channel(grey, eta, k, |eta, _| dielectric(c, c_lo, eta)),
+            Fresnel::Conductor => per_channel(grey, eta, k, |eta, k| conductor(c, eta, k)),
+            Fresnel::Schlick => per_channel(grey, eta, k, |eta, k| {
+                schlick(c, reflectance_at_normal(eta, k))
+            }),
             Fresnel::One => Vec3::ONE,
         }
     }
+}
+
+/// `f(eta, k)` per channel; once for all three when `grey`.
+#[inline(always)]
+fn per_channel(grey: bool, eta: Vec3, k: Vec3, f: impl Fn(f32, f32) -> f32) -> Vec3 {
+    if grey {
+        return Vec3::splat(f(eta.x, k.x));
+    }
+    Vec3::new(f(eta.x, k.x), f(eta.y, k.y), f(eta.z, k.z))
 }
 
 /// Whether the index `eta + i k` is the same in the three channels.
@@ -66,13 +76,17 @@ pub fn reflectance_at_normal(eta: f32, k: f32) -> f32 {
     (sqr(eta - 1.0) + sqr(k)) / (sqr(eta + 1.0) + sqr(k))
 }
 
-/// The dielectric Fresnel term of Cook & Torrance.
+/// The dielectric Fresnel term of Cook & Torrance at the cosine `c + c_lo` (`c_lo` what the
+/// f32 `c` leaves of a more precise cosine, 0 when `c` is exact).
 #[inline(always)]
 #[must_use]
-pub fn dielectric(c: f32, eta: f32) -> f32 {
+pub fn dielectric(c: f32, c_lo: f32, eta: f32) -> f32 {
     // (η−1)(η+1) rather than η² − 1: exact-ish for η close to 1, where F is tiny.
     let eta2_minus_1 = (eta - 1.0) * (eta + 1.0);
-    let eta2_cos2_t = eta2_minus_1 + sqr(c);
+    // g² = η² − sin²θ cancels near the critical angle of η < 1, where F is steep in g: in f64,
+    // from the precise cosine (an f32 c alone would be off by up to 3e-8 in g²).
+    let (c64, eta64) = (f64::from(c) + f64::from(c_lo), f64::from(eta));
+    let eta2_cos2_t = ((eta64 - 1.0) * (eta64 + 1.0) + c64 * c64) as f32;
     // Total internal reflection, and grazing incidence. (g² = 0 with c > 0 is the critical
     // angle, where the formula below gives 1, or η = 1 with c² underflowing, where it gives 0.)
     if eta2_cos2_t < 0.0 || c <= 0.0 {

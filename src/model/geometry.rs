@@ -22,6 +22,9 @@ pub struct Geometry {
     pub cos_theta_m: f32,
     /// `v·h = l·h`; 0 when `l = −v`.
     pub cos_theta_d: f32,
+    /// What `cos_theta_d` leaves of the f64 cosine, `v·h − cos_theta_d`: the Fresnel term of a
+    /// dielectric near its critical angle needs `v·h` beyond f32.
+    pub cos_theta_d_lo: f32,
     /// `sin²θ_i = 1 − cos²θ_i`.
     pub sin2_theta_i: f32,
     /// `sin²θ_o = 1 − cos²θ_o`.
@@ -100,6 +103,11 @@ impl Geometry {
             cos_theta_o: cos_theta_o as f32,
             cos_theta_m: if has_half { cos_theta_m as f32 } else { 0.0 },
             cos_theta_d: if has_half { cos_theta_d as f32 } else { 0.0 },
+            cos_theta_d_lo: if has_half {
+                (cos_theta_d - f64::from(cos_theta_d as f32)) as f32
+            } else {
+                0.0
+            },
             sin2_theta_i: sin2(cos_theta_i),
             sin2_theta_o: sin2(cos_theta_o),
             sin2_theta_m: if has_half { sin2(cos_theta_m) } else { 1.0 },

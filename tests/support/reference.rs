@@ -256,3 +256,46 @@ pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
         };
     t
 }
+
+/// The reference density of `cook_torrance_sample` (the contract's strategies): the diffuse lobe
+/// with probability `Y(kd)/(Y(kd) + Y(ks·F(n·v)))` (1 when both are 0), cosine-weighted; each
+/// specular lobe by its weight, visible normals `G1(v) (v·h) D / (n·v)` for Smith masking with
+/// Beckmann or GGX and `D (n·h)` otherwise, over solid angle `1/(4 v·h)` of the half vector.
+pub fn pdf(m: &Material, n: V, l: V, v: V) -> f64 {
+    let a = super::exact::angles(n, l, v, m.two_sided());
+    if a.nl <= 0.0 || a.nv <= 0.0 {
+        return 0.0;
+    }
+    let luminance = |c: V| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    let ch = |x: glam::Vec3| from_f32(x);
+    let (eta, k) = (ch(m.eta), ch(m.k));
+    let f = [0, 1, 2].map(|c| fresnel(m.fresnel, a.nv.min(1.0), eta[c], k[c]));
+    let a_d = luminance(ch(m.diffuse));
+    let a_s = luminance([0, 1, 2].map(|c| ch(m.specular)[c] * f[c]));
+    let p_d = if a_d + a_s > 0.0 {
+        a_d / (a_d + a_s)
+    } else {
+        1.0
+    };
+    let visible = m.masking == Masking::Smith && m.distribution != Distribution::BlinnPhong;
+    let specular = if a.nh > 0.0 && a.vh > 0.0 {
+        let lobe = |rough: f64| {
+            let d = d(m.distribution, rough, a.nh, a.sin_h);
+            if visible {
+                let g1 = 1.0 / (1.0 + lambda(m.distribution, rough, a.nv, a.sin_v));
+                g1 * a.vh * d / a.nv
+            } else {
+                d * a.nh
+            }
+        };
+        let w2 = f64::from(m.weight2);
+        let mut p_h = (1.0 - w2) * lobe(f64::from(m.roughness));
+        if w2 > 0.0 {
+            p_h += w2 * lobe(f64::from(m.roughness2));
+        }
+        p_h / (4.0 * a.vh)
+    } else {
+        0.0
+    };
+    p_d * a.nl / PI + (1.0 - p_d) * specular
+}
