@@ -43,18 +43,13 @@ pub fn sample_aos(
     u: &[[f32; 3]],
     out: &mut [Sample],
 ) -> Result<(), InvalidElements> {
-    let count = assert_lengths(&[n.len(), v.len(), u.len(), out.len()]);
-    let mut invalid = 0;
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = match invalid_sample_input(n[i], v[i], u[i]) {
-            None => model::sample(material, n[i], v[i], u[i]),
-            Some(_) => {
-                invalid += 1;
-                INVALID_SAMPLE
-            }
-        };
-    }
-    report(invalid, count, |i| invalid_sample_input(n[i], v[i], u[i]))
+    assert_lengths(&[n.len(), v.len(), u.len(), out.len()]);
+    per_element(
+        out,
+        INVALID_SAMPLE,
+        |i| invalid_sample_input(n[i], v[i], u[i]),
+        |i| model::sample(material, n[i], v[i], u[i]),
+    )
 }
 
 /// `out[i] = pdf(material, n[i], l[i], v[i])`. `material` must be valid.
@@ -71,16 +66,31 @@ pub fn pdf_aos(
     v: &[Vec3],
     out: &mut [f32],
 ) -> Result<(), InvalidElements> {
-    let count = assert_lengths(&[n.len(), l.len(), v.len(), out.len()]);
-    let mut invalid = 0;
+    assert_lengths(&[n.len(), l.len(), v.len(), out.len()]);
+    per_element(
+        out,
+        0.0,
+        |i| invalid_direction(n[i], l[i], v[i]),
+        |i| model::pdf(material, n[i], l[i], v[i]),
+    )
+}
+
+/// `out[i] = value(i)`, or `invalid` where `why(i)` names a bad input; the invalid elements
+/// reported.
+fn per_element<T: Copy>(
+    out: &mut [T],
+    invalid: T,
+    why: impl Fn(usize) -> Option<&'static str>,
+    value: impl Fn(usize) -> T,
+) -> Result<(), InvalidElements> {
+    let mut count = 0;
     for (i, o) in out.iter_mut().enumerate() {
-        *o = match invalid_direction(n[i], l[i], v[i]) {
-            None => model::pdf(material, n[i], l[i], v[i]),
-            Some(_) => {
-                invalid += 1;
-                0.0
-            }
+        *o = if why(i).is_some() {
+            count += 1;
+            invalid
+        } else {
+            value(i)
         };
     }
-    report(invalid, count, |i| invalid_direction(n[i], l[i], v[i]))
+    report(count, out.len(), why)
 }
