@@ -492,12 +492,14 @@ fn obj_scenes_load_and_malformed_ones_are_reported_with_their_line() {
             .args(["--scene", "/nonexistent.obj"]),
     );
     assert!(String::from_utf8_lossy(&missing.stderr).contains("No such file or directory"));
-    // The real meshes of shared/data when present (Spot has vt and f v/vt).
+    // The real meshes of the workplace's shared/data, when this checkout has it beside it
+    // (Spot has vt and f v/vt): data outside the repository, which no install provides, so
+    // its absence is noted, not a skip; tests/data covers every index form.
     let meshes = c::manifest_dir().join("../shared/data/meshes");
     for name in ["spot.obj", "teapot.obj"] {
         let path = meshes.join(name);
         if !path.exists() {
-            skip(&format!("{} is absent", path.display()));
+            eprintln!("note: {} is absent; not rendered", path.display());
             continue;
         }
         c::run_ok(

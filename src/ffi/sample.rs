@@ -21,9 +21,11 @@ use std::os::raw::c_float;
 /// Y(ks·F(n·v)))` (luminances; 1 when both are 0) and sampled cosine-weighted; a specular lobe
 /// (of two, by `weight2`) samples the visible normals for Smith masking with Beckmann (Jakob
 /// 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. `out->pdf` is the exact density of
-/// `out->l` over solid angle, lobe choices included (as `cook_torrance_pdf` gives it), and
-/// `out->weight = eval(l)/pdf`. A sample below the surface, or a `v` below it, is a failed
-/// sample (`pdf` 0, `weight` 0, `l` the normal): not an error.
+/// `out->l` over solid angle, lobe choices included: exactly `cook_torrance_pdf(m, n, out->l,
+/// v)` at the caller's own `n` and `v`, and `out->weight = eval(m, n, out->l, v)/pdf`, whatever
+/// their lengths (they are normalized in double precision). A lobe of probability 0 is never
+/// chosen, whatever `u0`. A sample below the surface, or a `v` below it, is a failed sample
+/// (`pdf` 0, `weight` 0, `l` the unit normal): not an error.
 ///
 /// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, or a `u` outside
 /// [0, 1] (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
