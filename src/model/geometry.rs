@@ -66,8 +66,8 @@ impl Geometry {
             recip_sqrt(l.length_squared()),
             recip_sqrt(v.length_squared()),
         );
-        let cos_theta_i = exact_dot(n, l) * (r_n * r_l);
-        let cos_theta_o = exact_dot(n, v) * (r_n * r_v);
+        let cos_theta_i = cosine(n, r_n, l, r_l);
+        let cos_theta_o = cosine(n, r_n, v, r_v);
         // Two-sided: n → −n when v is behind it.
         let flip = if two_sided && cos_theta_o < 0.0 {
             -1.0
@@ -126,6 +126,28 @@ impl Geometry {
     }
 }
 
+/// The cosine of the angle between `a` and `b`, whose reciprocal lengths are `r_a` and `r_b`:
+/// the one formula of every cosine with the normal.
+#[inline(always)]
+fn cosine(a: DVec3, r_a: f64, b: DVec3, r_b: f64) -> f64 {
+    exact_dot(a, b) * (r_a * r_b)
+}
+
+/// The cosine of the angle between the valid directions `a` and `b`, bit for bit the one
+/// [`Geometry::from_directions`] gives for `n` and `v` (before the two-sided flip).
+#[inline]
+#[must_use]
+pub fn cos_theta(a: Vec3, b: Vec3) -> f32 {
+    let (a, b) = (a.as_dvec3(), b.as_dvec3());
+    let c = cosine(
+        a,
+        recip_sqrt(a.length_squared()),
+        b,
+        recip_sqrt(b.length_squared()),
+    );
+    c.clamp(-1.0, 1.0) as f32
+}
+
 /// `x²` in f64.
 #[inline(always)]
 fn sqr64(x: f64) -> f64 {
@@ -175,4 +197,36 @@ fn recip_sqrt(x: f64) -> f64 {
     let half_x = 0.5 * x;
     let newton = |r: f64| r * (1.5 - half_x * r * r);
     newton(newton(r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Geometry, cos_theta};
+    use glam::Vec3;
+
+    /// `cos_theta` is the geometry's `n·v`, bit for bit, at any lengths and angles.
+    #[test]
+    fn cos_theta_is_the_geometrys_cosine() {
+        let mut x = 0x9E37_79B9u32;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x as f32 / u32::MAX as f32) * 2.0 - 1.0
+        };
+        for i in 0..10_000 {
+            let scale = 2f32.powi(i % 200 - 100);
+            let n = Vec3::new(next(), next(), next()) * scale;
+            let v = Vec3::new(next(), next(), next() * 1e-6);
+            if n == Vec3::ZERO || v == Vec3::ZERO {
+                continue;
+            }
+            let g = Geometry::from_directions(n, v, v, false);
+            assert_eq!(
+                cos_theta(n, v).to_bits(),
+                g.cos_theta_o.to_bits(),
+                "{n} {v}"
+            );
+        }
+    }
 }

@@ -20,7 +20,7 @@
 
 pub use super::enums::Lobe;
 use super::eval::eval;
-use super::geometry::{Geometry, is_valid_direction};
+use super::geometry::{Geometry, cos_theta, is_valid_direction};
 use super::material::{Distribution, Masking, Material};
 use super::math::{FRAC_1_SQRT_PI, erfcx, sqr};
 use glam::Vec3;
@@ -152,9 +152,9 @@ pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     if !(is_valid_direction(n) && is_valid_direction(v)) {
         return failed(Vec3::Z, Lobe::Diffuse);
     }
-    // The cosine at v exactly as `pdf` computes it (the same bits), so that the lobe
-    // probabilities agree; then the two-sided flip.
-    let cos_theta_o = Geometry::from_directions(n, v, v, false).cos_theta_o;
+    // The cosine at v exactly as `pdf`'s geometry computes it (the same bits), so that the
+    // lobe probabilities agree; then the two-sided flip.
+    let cos_theta_o = cos_theta(n, v);
     let flip = material.two_sided() && cos_theta_o < 0.0;
     let (cos_theta_o, sign) = if flip {
         (-cos_theta_o, -1.0)
