@@ -7,6 +7,8 @@
 //! roughness lobes.
 //!
 //! - [`model`]: the formulas, in pure Rust on `glam` types.
+//! - [`lanes`]: the number types the model is written over: `f32`, and SIMD vectors for the
+//!   batch kernels.
 //! - [`batch`]: evaluation over slices.
 //! - [`picture`]: PNG, EXR and HDR output of rendered pictures.
 //! - [`ffi`]: the C ABI of `include/cook_torrance.h`, a thin checked translation of the two.
@@ -24,6 +26,7 @@
 #![deny(missing_docs)]
 
 pub mod batch;
+pub mod lanes;
 pub mod ffi;
 pub mod model;
 pub mod picture;

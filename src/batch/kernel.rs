@@ -1,28 +1,26 @@
-//! The batch kernel: the model's own formulas in a loop over elements, monomorphized for each
-//! form × distribution × masking × Fresnel, and for a grey index (the same in the three
-//! channels, so that Fresnel is evaluated once) or not — so that no element branches on the
-//! material — and compiled three times: for baseline x86-64 (SSE2), for AVX2 + FMA and for
-//! AVX-512, so that the compiler vectorizes the loop for each. The path is chosen once per
-//! process ([`active`]).
+//! The batch kernel: the model's own formulas over vectors of lanes ([`crate::lanes`]),
+//! monomorphized for each form × distribution × masking × Fresnel, and for a grey index (the
+//! same in the three channels, so that Fresnel is evaluated once) or not — so that no element
+//! branches on the material — and compiled for three instruction sets: baseline x86-64 (one
+//! element at a time, `f32`), AVX2 + FMA (8 lanes) and AVX-512 (16 lanes), with explicit
+//! intrinsics. The path is chosen once per process ([`active`]).
 //!
-//! Elements go through in blocks of 64, in two passes: the geometry
-//! ([`Geometry::from_directions`], in f64: 8 lanes per AVX-512 vector) into a structure of
-//! arrays, then the model (in f32: 16 lanes). Each loop is vectorized at its own width, and
-//! the second reads its inputs contiguously whatever the caller's layout. Arrays of structures,
-//! structures of arrays and gathered elements ([`Directions`]) are read, and the values written
-//! ([`Values`]), block by block; the last, partial block is padded rather than left to a
-//! scalar remainder loop.
+//! Each step loads one vector of elements (arrays of structures are transposed in registers),
+//! computes the geometry in `f64` lanes and the model in `f32` lanes, and stores the values:
+//! the whole model is inlined into one loop body without calls. Lanes that do not reflect
+//! (below the horizon, invalid) evaluate normal incidence instead and are set to zero at the
+//! end, so that they cost what the others cost and bring no subnormal numbers; the kernels run
+//! with the processor's default floating-point environment ([`FpEnvironment`]) whatever the
+//! caller's, so that FTZ/DAZ or unmasked exceptions change neither the speed nor a bit of the
+//! result. The last, partial vector is padded with normal incidence.
 //!
 //! Every formula stays in [`crate::model`], written once: the kernel only arranges the loop.
-//! What makes that loop vectorizable is in the model too: branch-free `exp`, `ln` and `erfc`
-//! ([`crate::model::math`]) instead of calls into libm, a reciprocal square root from
-//! multiplications only, and guards written as selects.
 
 use super::{RgbSlicesMut, Vec3Slices};
-use crate::model::{
-    Distribution, Form, Fresnel, Geometry, Masking, Material, eval_geometry_channels, is_grey,
-    is_valid_direction,
-};
+use crate::lanes::{Memory, V3};
+use crate::model::eval::{Params, eval_reflection};
+use crate::model::geometry::is_valid_lanes;
+use crate::model::{Distribution, Form, Fresnel, Geometry, Masking, Material, is_grey};
 use glam::Vec3;
 use std::ffi::CStr;
 use std::sync::OnceLock;
@@ -170,32 +168,68 @@ impl Directions<'_> {
         self.len() == 0
     }
 
-    /// `n`, `l` and `v` of elements `start..start + len` into the first `len` entries of
-    /// `dst[0]`, `dst[1]` and `dst[2]`.
+    /// `n`, `l` and `v` of elements `start..start + R::LANES`, one per lane; elements beyond
+    /// the end are normal incidence (`n = l = v = z`).
     #[inline(always)]
-    fn copy_to(&self, start: usize, len: usize, dst: &mut [[Vec3; BLOCK]; 3]) {
-        let range = start..start + len;
-        let [dn, dl, dv] = dst;
-        let (dn, dl, dv) = (&mut dn[..len], &mut dl[..len], &mut dv[..len]);
+    fn load<R: Memory>(&self, start: usize) -> [V3<R>; 3] {
+        let whole = start + R::LANES <= self.len_unchecked();
         match self {
-            Directions::Aos { n, l, v } => {
-                dn.copy_from_slice(&n[range.clone()]);
-                dl.copy_from_slice(&l[range.clone()]);
-                dv.copy_from_slice(&v[range]);
-            }
-            Directions::Soa { n, l, v } => {
+            Directions::Aos { n, l, v } if whole => [
+                R::load_aos(&n[start..]),
+                R::load_aos(&l[start..]),
+                R::load_aos(&v[start..]),
+            ],
+            Directions::Soa { n, l, v } if whole => [
+                load_soa(n, start),
+                load_soa(l, start),
+                load_soa(v, start),
+            ],
+            // Gathered elements and the last, partial vector: through a padded copy.
+            _ => {
+                let mut padded = [[Vec3::Z; MAX_LANES]; 3];
+                let len = R::LANES.min(self.len_unchecked() - start);
                 for k in 0..len {
-                    (dn[k], dl[k], dv[k]) = (n.get(start + k), l.get(start + k), v.get(start + k));
+                    let [pn, pl, pv] = &mut padded;
+                    (pn[k], pl[k], pv[k]) = self.get(start + k);
                 }
-            }
-            Directions::Gather { n, l, v, index } => {
-                for (k, &e) in index[range].iter().enumerate() {
-                    let e = usize::from(e);
-                    (dn[k], dl[k], dv[k]) = (n[e], l[e], v[e]);
-                }
+                let [n, l, v] = &padded;
+                [R::load_aos(n), R::load_aos(l), R::load_aos(v)]
             }
         }
     }
+
+    /// `n`, `l` and `v` of element `i`.
+    #[inline(always)]
+    fn get(&self, i: usize) -> (Vec3, Vec3, Vec3) {
+        match self {
+            Directions::Aos { n, l, v } => (n[i], l[i], v[i]),
+            Directions::Soa { n, l, v } => (n.get(i), l.get(i), v.get(i)),
+            Directions::Gather { n, l, v, index } => {
+                let e = usize::from(index[i]);
+                (n[e], l[e], v[e])
+            }
+        }
+    }
+
+    /// [`Directions::len`], for kernels that checked it once.
+    #[inline(always)]
+    fn len_unchecked(&self) -> usize {
+        match self {
+            Directions::Aos { n, .. } => n.len(),
+            Directions::Soa { n, .. } => n.x.len(),
+            Directions::Gather { index, .. } => index.len(),
+        }
+    }
+}
+
+/// Elements `start..start + R::LANES` of `w`, one per lane.
+#[inline(always)]
+fn load_soa<R: Memory>(w: &Vec3Slices<'_>, start: usize) -> V3<R> {
+    V3::new(
+        R::load(&w.x[start..]),
+        R::load(&w.y[start..]),
+        R::load(&w.z[start..]),
+    )
 }
 
 /// Where a batch's values go, in either layout.
@@ -238,27 +272,36 @@ impl Values<'_> {
         self.len() == 0
     }
 
-    /// Writes `values` to elements `start..start + values.len()`.
+    /// Writes the lanes of `value` to elements `start..start + R::LANES`, or to those of them
+    /// below [`Values::len`].
     #[inline(always)]
-    fn write(&mut self, start: usize, values: &[Vec3]) {
-        let range = start..start + values.len();
+    fn store<R: Memory>(&mut self, start: usize, value: V3<R>) {
+        let whole = start + R::LANES <= self.len();
         match self {
-            Values::Aos(out) => out[range].copy_from_slice(values),
-            Values::Soa(out) => {
-                let (r, g, b) = (
-                    &mut out.r[range.clone()],
-                    &mut out.g[range.clone()],
-                    &mut out.b[range],
-                );
-                for (((rgb, r), g), b) in values.iter().zip(r).zip(g).zip(b) {
-                    (*r, *g, *b) = (rgb.x, rgb.y, rgb.z);
+            Values::Aos(out) if whole => R::store_aos(value, &mut out[start..]),
+            Values::Soa(out) if whole => {
+                value.x.store(&mut out.r[start..]);
+                value.y.store(&mut out.g[start..]);
+                value.z.store(&mut out.b[start..]);
+            }
+            _ => {
+                let mut rgb = [Vec3::ZERO; MAX_LANES];
+                R::store_aos(value, &mut rgb);
+                let len = R::LANES.min(self.len() - start);
+                for (k, rgb) in rgb[..len].iter().enumerate() {
+                    self.set(start + k, *rgb);
                 }
             }
-            Values::Scatter { out, index } => {
-                for (rgb, &e) in values.iter().zip(&index[range]) {
-                    out[usize::from(e)] = *rgb;
-                }
-            }
+        }
+    }
+
+    /// Sets element `i`.
+    #[inline(always)]
+    fn set(&mut self, i: usize, rgb: Vec3) {
+        match self {
+            Values::Aos(out) => out[i] = rgb,
+            Values::Soa(out) => (out.r[i], out.g[i], out.b[i]) = (rgb.x, rgb.y, rgb.z),
+            Values::Scatter { out, index } => out[usize::from(index[i])] = rgb,
         }
     }
 }
@@ -335,9 +378,9 @@ fn by_isa<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY:
     }
 }
 
-/// Defines a kernel entry point that compiles [`run`] for a set of target features.
+/// Defines a kernel entry point that compiles [`run`] for a set of target features and lanes.
 macro_rules! kernel_for {
-    ($(#[$attr:meta])* $name:ident, $safety:literal) => {
+    ($(#[$attr:meta])* $name:ident, $lanes:ty, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
         unsafe fn $name<
@@ -351,31 +394,42 @@ macro_rules! kernel_for {
             directions: Directions<'_>,
             values: Values<'_>,
         ) -> usize {
-            run::<FORM, D, G, F, GREY>(material, directions, values)
+            let _environment = FpEnvironment::default_for_kernels();
+            run::<$lanes, FORM, D, G, F, GREY>(material, directions, values)
         }
     };
 }
 
 kernel_for!(
     portable,
+    f32,
     "None beyond [`Kernel`]'s contract; `unsafe` only to share its type."
 );
 kernel_for!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     avx2,
+    crate::lanes::avx2::F32x8,
     "The CPU supports AVX2 and FMA."
 );
 kernel_for!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
     avx512,
+    crate::lanes::avx512::F32x16,
     "The CPU supports AVX-512 F, VL, DQ and BW, AVX2 and FMA."
 );
 
-/// The loop itself, inlined into each of the three compilations.
+/// The most lanes of any path.
+const MAX_LANES: usize = 16;
+
+/// Runs of one material at least this long are worth a kernel call of their own (see
+/// `eval_indexed`).
+pub(crate) const BLOCK: usize = 64;
+
+/// The loop itself, inlined into each compilation.
 #[inline(always)]
-fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
+fn run<R: Memory, const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
     material: &Material,
     directions: Directions<'_>,
     mut values: Values<'_>,
@@ -395,133 +449,82 @@ fn run<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bo
         "directions and values differ in length"
     );
     let two_sided = material.two_sided();
+    let params = Params::<R>::of(&material);
     let mut invalid = 0;
-    let mut block = GeometryBlock::default();
-    let mut rgb = [Vec3::ZERO; BLOCK];
-    for start in (0..count).step_by(BLOCK) {
-        let len = BLOCK.min(count - start);
-        invalid += match full_block(&directions, start) {
-            Some(FullBlock::Aos(n, l, v)) => block.fill(two_sided, |k| (n[k], l[k], v[k])),
-            Some(FullBlock::Soa(n, l, v)) => block.fill(two_sided, |k| {
-                let at = |w: &[&[f32; BLOCK]; 3]| Vec3::new(w[0][k], w[1][k], w[2][k]);
-                (at(&n), at(&l), at(&v))
-            }),
-            // A gathered block, or the last, partial one: copied, and padded with a valid
-            // configuration (normal incidence) whose values are dropped, since a loop's scalar
-            // remainder would cost as much as a whole vector pass.
-            None => {
-                let mut padded = [[Vec3::Z; BLOCK]; 3];
-                directions.copy_to(start, len, &mut padded);
-                let [n, l, v] = &padded;
-                block.fill(two_sided, |k| (n[k], l[k], v[k]))
-            }
-        };
-        for (k, rgb) in rgb.iter_mut().enumerate() {
-            let value = eval_geometry_channels(&material, &block.get(k), GREY).total();
-            *rgb = if block.valid[k] { value } else { Vec3::ZERO };
-        }
-        values.write(start, &rgb[..len]);
+    for start in (0..count).step_by(R::LANES) {
+        let [n, l, v] = directions.load::<R>(start);
+        let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
+        let geometry = Geometry::from_lanes(n, l, v, two_sided);
+        let reflects = valid & geometry.is_reflection();
+        let geometry = geometry.or_normal_incidence(reflects);
+        let value = eval_reflection(&material, &params, &geometry, GREY).total();
+        values.store(start, V3::select(reflects, value, V3::splat(R::splat(0.0))));
+        // Padding lanes are valid.
+        invalid += (!R::bits(valid) & lane_bits(R::LANES)).count_ones() as usize;
     }
     invalid
 }
 
-/// A whole block of directions, as fixed-size arrays (so that its loops have no bounds checks).
-enum FullBlock<'a> {
-    Aos(&'a [Vec3; BLOCK], &'a [Vec3; BLOCK], &'a [Vec3; BLOCK]),
-    Soa(
-        [&'a [f32; BLOCK]; 3],
-        [&'a [f32; BLOCK]; 3],
-        [&'a [f32; BLOCK]; 3],
-    ),
-}
-
-/// The block of elements `start..start + BLOCK`, if they all exist.
+/// The mask of the first `lanes` bits.
 #[inline(always)]
-fn full_block<'a>(directions: &Directions<'a>, start: usize) -> Option<FullBlock<'a>> {
-    let aos = |w: &'a [Vec3]| w.get(start..start + BLOCK)?.try_into().ok();
-    let soa = |w: &Vec3Slices<'a>| -> Option<[&'a [f32; BLOCK]; 3]> {
-        let coordinate = |c: &'a [f32]| c.get(start..start + BLOCK)?.try_into().ok();
-        Some([coordinate(w.x)?, coordinate(w.y)?, coordinate(w.z)?])
-    };
-    match directions {
-        Directions::Aos { n, l, v } => Some(FullBlock::Aos(aos(n)?, aos(l)?, aos(v)?)),
-        Directions::Soa { n, l, v } => Some(FullBlock::Soa(soa(n)?, soa(l)?, soa(v)?)),
-        Directions::Gather { .. } => None,
-    }
+fn lane_bits(lanes: usize) -> u32 {
+    (1u64 << lanes) as u32 - 1
 }
 
-/// Elements per block of [`GeometryBlock`]: batches evaluate this many elements at a time.
-pub(crate) const BLOCK: usize = 64;
-
-/// The geometry of up to [`BLOCK`] elements as a structure of arrays. The kernel works in two
-/// passes over a block: the geometry in f64 (8 lanes per AVX-512 vector), then the model in f32
-/// (16 lanes), each loop vectorized at its own width.
-#[derive(Clone, Copy)]
-struct GeometryBlock {
-    cos_theta_i: [f32; BLOCK],
-    cos_theta_o: [f32; BLOCK],
-    cos_theta_m: [f32; BLOCK],
-    cos_theta_d: [f32; BLOCK],
-    cos_theta_d_lo: [f32; BLOCK],
-    sin2_theta_i: [f32; BLOCK],
-    sin2_theta_o: [f32; BLOCK],
-    sin2_theta_m: [f32; BLOCK],
-    valid: [bool; BLOCK],
+/// The floating-point environment the kernels run in: the processor's default (round to
+/// nearest, exceptions masked, subnormals neither flushed nor treated as zero). Set for the life
+/// of the value when the caller's differs, and the caller's restored on drop.
+pub(crate) struct FpEnvironment {
+    #[cfg(target_arch = "x86_64")]
+    saved: Option<u32>,
 }
 
-impl Default for GeometryBlock {
-    fn default() -> Self {
-        Self {
-            cos_theta_i: [0.0; BLOCK],
-            cos_theta_o: [0.0; BLOCK],
-            cos_theta_m: [0.0; BLOCK],
-            cos_theta_d: [0.0; BLOCK],
-            cos_theta_d_lo: [0.0; BLOCK],
-            sin2_theta_i: [0.0; BLOCK],
-            sin2_theta_o: [0.0; BLOCK],
-            sin2_theta_m: [0.0; BLOCK],
-            valid: [false; BLOCK],
-        }
-    }
-}
+impl FpEnvironment {
+    /// MXCSR at power-on: every exception masked, round to nearest, no FTZ or DAZ.
+    #[cfg(target_arch = "x86_64")]
+    const DEFAULT_MXCSR: u32 = 0x1f80;
 
-impl GeometryBlock {
-    /// Computes every entry from `directions(k) = (n, l, v)`; returns how many elements are
-    /// invalid.
+    /// Sets the default environment if it is not in force.
     #[inline(always)]
-    fn fill(&mut self, two_sided: bool, directions: impl Fn(usize) -> (Vec3, Vec3, Vec3)) -> usize {
-        let mut invalid = 0;
-        for k in 0..BLOCK {
-            let (n, l, v) = directions(k);
-            let g = Geometry::from_directions(n, l, v, two_sided);
-            self.cos_theta_i[k] = g.cos_theta_i;
-            self.cos_theta_o[k] = g.cos_theta_o;
-            self.cos_theta_m[k] = g.cos_theta_m;
-            self.cos_theta_d[k] = g.cos_theta_d;
-            self.cos_theta_d_lo[k] = g.cos_theta_d_lo;
-            self.sin2_theta_i[k] = g.sin2_theta_i;
-            self.sin2_theta_o[k] = g.sin2_theta_o;
-            self.sin2_theta_m[k] = g.sin2_theta_m;
-            let valid = is_valid_direction(n) & is_valid_direction(l) & is_valid_direction(v);
-            self.valid[k] = valid;
-            invalid += usize::from(!valid);
+    pub(crate) fn default_for_kernels() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let mut current = 0u32;
+            // SAFETY: stmxcsr stores the 32-bit MXCSR into `current`; SSE is baseline x86-64.
+            unsafe {
+                std::arch::asm!("stmxcsr [{}]", in(reg) &mut current, options(nostack, preserves_flags));
+            }
+            // The status flags (bits 0–5) are sticky records of past exceptions: not a setting.
+            let saved = (current & !0x3f != Self::DEFAULT_MXCSR).then(|| {
+                set_mxcsr(Self::DEFAULT_MXCSR);
+                current
+            });
+            Self { saved }
         }
-        invalid
+        #[cfg(not(target_arch = "x86_64"))]
+        Self {}
     }
+}
 
-    /// Entry `k`.
+impl Drop for FpEnvironment {
     #[inline(always)]
-    fn get(&self, k: usize) -> Geometry {
-        Geometry {
-            cos_theta_i: self.cos_theta_i[k],
-            cos_theta_o: self.cos_theta_o[k],
-            cos_theta_m: self.cos_theta_m[k],
-            cos_theta_d: self.cos_theta_d[k],
-            cos_theta_d_lo: self.cos_theta_d_lo[k],
-            sin2_theta_i: self.sin2_theta_i[k],
-            sin2_theta_o: self.sin2_theta_o[k],
-            sin2_theta_m: self.sin2_theta_m[k],
+    fn drop(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(saved) = self.saved {
+            set_mxcsr(saved);
         }
+    }
+}
+
+/// Loads MXCSR.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn set_mxcsr(value: u32) {
+    // SAFETY: ldmxcsr loads a 32-bit value with no reserved bit set (the callers pass the default
+    // or a value read from MXCSR); the compiled code assumes the default environment, which the
+    // kernels establish with it.
+    unsafe {
+        std::arch::asm!("ldmxcsr [{}]", in(reg) &value, options(nostack, readonly, preserves_flags));
     }
 }
 

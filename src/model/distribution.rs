@@ -15,6 +15,7 @@
 
 use super::material::Distribution;
 use super::math::{FRAC_1_SQRT_PI, erfcx, exp, ln, ln_1p, sqr};
+use crate::lanes::Lanes;
 use std::f32::consts::{FRAC_1_PI, PI};
 
 /// `exp(−x)` for `x` beyond this is below `f32`'s smallest normal: Beckmann's `D` is then zero to
@@ -24,43 +25,41 @@ const MAX_BECKMANN_EXPONENT: f32 = 87.0;
 /// Blinn–Phong's exponent `e = 2/m² − 2` for roughness `m`, 0 for `m >= 1`.
 #[inline(always)]
 #[must_use]
-pub fn blinn_phong_exponent(m: f32) -> f32 {
-    (2.0 / sqr(m) - 2.0).max(0.0)
+pub fn blinn_phong_exponent<R: Lanes>(m: R) -> R {
+    (R::splat(2.0) / sqr(m) - 2.0).max(R::splat(0.0))
 }
 
 impl Distribution {
     /// `D_n(θ_m)` for roughness `m > 0`, given `cos θ_m > 0` and `sin²θ_m`.
     #[inline(always)]
     #[must_use]
-    pub fn d(self, m: f32, cos_theta_m: f32, sin2_theta_m: f32) -> f32 {
+    pub fn d<R: Lanes>(self, m: R, cos_theta_m: R, sin2_theta_m: R) -> R {
         let cos2_theta_m = sqr(cos_theta_m);
         match self {
             Distribution::Beckmann => {
                 // One division: r = 1/(m² cos²θ), tan²θ/m² = sin²θ·r, 1/(m² cos⁴θ) = m²r².
                 let m2 = sqr(m);
-                let r = 1.0 / (m2 * cos2_theta_m);
+                let r = (m2 * cos2_theta_m).recip();
                 let x = sin2_theta_m * r;
-                // Far in the tail exp underflows and r² may overflow: 0 before 0·∞.
-                if x >= MAX_BECKMANN_EXPONENT {
-                    return 0.0;
-                }
-                exp(-x) * (m2 * sqr(r) * FRAC_1_PI)
+                let d = exp(-x) * (m2 * sqr(r) * FRAC_1_PI);
+                // Far in the tail exp underflows and r² may overflow: 0 rather than 0·∞.
+                R::select(x.lt(R::splat(MAX_BECKMANN_EXPONENT)), d, R::splat(0.0))
             }
             // cos⁴θ (m² + tan²θ)² = (m² cos²θ + sin²θ)²: no tangent, finite at the horizon.
             Distribution::Ggx => {
                 let m2 = sqr(m);
-                m2 / (PI * sqr(m2 * cos2_theta_m + sin2_theta_m))
+                m2 / (sqr(m2 * cos2_theta_m + sin2_theta_m) * PI)
             }
             Distribution::BlinnPhong => {
                 let e = blinn_phong_exponent(m);
                 // cos^e amplifies the rounding of cos θ_m e-fold; near the peak take ln cos from
                 // sin², which keeps its relative precision there.
-                let ln_cos = if cos2_theta_m > 0.5 {
-                    0.5 * ln_1p(-sin2_theta_m)
-                } else {
-                    ln(cos_theta_m)
-                };
-                (e + 2.0) / (2.0 * PI) * exp(e * ln_cos)
+                let ln_cos = R::select(
+                    cos2_theta_m.gt(R::splat(0.5)),
+                    ln_1p(-sin2_theta_m) * 0.5,
+                    ln(cos_theta_m),
+                );
+                (e + 2.0) / R::splat(2.0 * PI) * exp(e * ln_cos)
             }
         }
     }
@@ -68,17 +67,17 @@ impl Distribution {
     /// Smith's `Λ(θ)` for roughness `m > 0`, given `cos θ > 0` and `sin²θ`.
     #[inline(always)]
     #[must_use]
-    pub fn lambda(self, m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
+    pub fn lambda<R: Lanes>(self, m: R, cos_theta: R, sin2_theta: R) -> R {
         match self {
             Distribution::Beckmann => beckmann_lambda(m, cos_theta, sin2_theta),
             // (√(1 + m² tan²θ) − 1)/2 rewritten without the cancellation near θ = 0:
             // m² sin²θ / (2 cos θ (√(cos²θ + m² sin²θ) + cos θ)).
             Distribution::Ggx => {
                 let m2_sin2 = sqr(m) * sin2_theta;
-                m2_sin2 / (2.0 * cos_theta * ((sqr(cos_theta) + m2_sin2).sqrt() + cos_theta))
+                m2_sin2 / (cos_theta * 2.0 * ((sqr(cos_theta) + m2_sin2).sqrt() + cos_theta))
             }
             Distribution::BlinnPhong => {
-                let m_beckmann = (2.0 / (blinn_phong_exponent(m) + 2.0)).sqrt();
+                let m_beckmann = (R::splat(2.0) / (blinn_phong_exponent(m) + 2.0)).sqrt();
                 beckmann_lambda(m_beckmann, cos_theta, sin2_theta)
             }
         }
@@ -88,12 +87,14 @@ impl Distribution {
 /// Beckmann's exact `Λ = (exp(−a²)/(a√π) − erfc(a))/2 = exp(−a²)(1/(a√π) − erfcx(a))/2`,
 /// `a = cos θ/(m sin θ)`, with one `exp` for both terms.
 #[inline(always)]
-fn beckmann_lambda(m: f32, cos_theta: f32, sin2_theta: f32) -> f32 {
+fn beckmann_lambda<R: Lanes>(m: R, cos_theta: R, sin2_theta: R) -> R {
     // One division for a and 1/a: r = 1/(m sin θ cos θ), a = cos²θ·r, 1/a = m² sin²θ·r. At
     // θ = 0 the floor keeps r finite: a is huge, 1/a = 0 and both terms vanish, as they should.
-    let r = 1.0 / (m * sin2_theta.sqrt() * cos_theta).max(f32::MIN_POSITIVE);
+    let r = (m * sin2_theta.sqrt() * cos_theta)
+        .max(R::splat(f32::MIN_POSITIVE))
+        .recip();
     let a = sqr(cos_theta) * r;
     let recip_a = sqr(m) * sin2_theta * r;
     // Λ >= 0; the difference of two nearly equal tails can round below.
-    0.5 * exp(-a * a) * (FRAC_1_SQRT_PI * recip_a - erfcx(a)).max(0.0)
+    exp(-a * a) * 0.5 * (recip_a * FRAC_1_SQRT_PI - erfcx(a)).max(R::splat(0.0))
 }

@@ -13,6 +13,7 @@
 use super::fresnel::is_grey;
 use super::geometry::Geometry;
 use super::material::{Form, Masking, Material};
+use crate::lanes::{Lanes, V3};
 use glam::Vec3;
 use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
 
@@ -44,7 +45,7 @@ impl Terms {
     #[inline(always)]
     #[must_use]
     pub fn total(&self) -> Vec3 {
-        saturate(self.specular + self.diffuse)
+        saturate(V3::from(self.specular + self.diffuse)).to_vec3()
     }
 }
 
@@ -95,41 +96,114 @@ pub(crate) fn eval_geometry_channels(
     if !geometry.is_reflection() {
         return terms;
     }
+    let reflection = eval_reflection(material, &Params::of(material), geometry, grey);
+    terms.d = reflection.d;
+    terms.g = reflection.g;
+    terms.f = reflection.f.to_vec3();
+    terms.specular = reflection.specular.to_vec3();
+    terms.diffuse = reflection.diffuse.to_vec3();
+    terms
+}
+
+/// The parameters of the model a hit can give per element (a texture's roughness or albedo),
+/// one per lane; the rest of the material is shared.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Params<R> {
+    /// The first lobe's roughness.
+    pub roughness: R,
+    /// The second lobe's roughness (used when the material's `weight2` is not 0).
+    pub roughness2: R,
+    /// Lambertian albedo per channel.
+    pub diffuse: V3<R>,
+    /// Specular scale per channel.
+    pub specular: V3<R>,
+}
+
+impl<R: Lanes> Params<R> {
+    /// `material`'s own parameters, the same in every lane.
+    #[inline(always)]
+    pub fn of(material: &Material) -> Self {
+        Self {
+            roughness: R::splat(material.roughness),
+            roughness2: R::splat(material.roughness2),
+            diffuse: V3::splat_vec3(material.diffuse),
+            specular: V3::splat_vec3(material.specular),
+        }
+    }
+}
+
+/// The terms of a reflecting configuration, per lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reflection<R> {
+    /// [`Terms::d`].
+    pub d: R,
+    /// [`Terms::g`].
+    pub g: R,
+    /// [`Terms::f`].
+    pub f: V3<R>,
+    /// [`Terms::specular`].
+    pub specular: V3<R>,
+    /// [`Terms::diffuse`].
+    pub diffuse: V3<R>,
+}
+
+impl<R: Lanes> Reflection<R> {
+    /// `specular + diffuse`: what [`eval`] returns.
+    #[inline(always)]
+    #[must_use]
+    pub fn total(&self) -> V3<R> {
+        saturate(self.specular.add(self.diffuse))
+    }
+}
+
+/// The model at a reflecting configuration (`geometry.is_reflection()` in every lane), with the
+/// enumerations, lobe weight and index of `material` and the parameters `params`; `grey ==
+/// is_grey(material.eta, material.k)`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn eval_reflection<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    geometry: &Geometry<R>,
+    grey: bool,
+) -> Reflection<R> {
     let (d_scale, specular_scale, diffuse_scale) = match material.form {
         Form::Physical => (1.0, 0.25, FRAC_1_PI),
         Form::Tog1982 => (PI, 1.0, FRAC_1_PI),
         Form::Lecture => (FRAC_PI_4, FRAC_PI_4, 1.0),
     };
-    let lobes = Lobes::new(material, geometry);
-    terms.d = d_scale * lobes.d;
-    terms.g = lobes.g;
-    terms.f = material.fresnel.eval_channels(
+    let lobes = Lobes::new(material, params, geometry);
+    let f = material.fresnel.eval_channels(
         geometry.cos_theta_d,
         geometry.cos_theta_d_lo,
         material.eta,
         material.k,
         grey,
     );
-    terms.specular =
-        saturate(material.specular * terms.f * (specular_scale * lobes.dg / geometry.cos_theta_o));
-    terms.diffuse = saturate(material.diffuse * (diffuse_scale * geometry.cos_theta_i));
-    terms
+    let specular = lobes.dg * specular_scale / geometry.cos_theta_o;
+    Reflection {
+        d: lobes.d * d_scale,
+        g: lobes.g,
+        f,
+        specular: saturate(params.specular.mul(f).scale(specular)),
+        diffuse: saturate(params.diffuse.scale(geometry.cos_theta_i * diffuse_scale)),
+    }
 }
 
 /// The lobe-weighted `D`, `G` and `D·G` of one configuration.
-struct Lobes {
+struct Lobes<R> {
     /// `Σ w_j D_n(m_j)`.
-    d: f32,
+    d: R,
     /// The `G` reported in [`Terms::g`].
-    g: f32,
+    g: R,
     /// `Σ w_j D_n(m_j) G(m_j)`, what the specular term uses.
-    dg: f32,
+    dg: R,
 }
 
-impl Lobes {
+impl<R: Lanes> Lobes<R> {
     #[inline(always)]
-    fn new(material: &Material, geometry: &Geometry) -> Self {
-        let (d1, g1) = lobe(material, material.roughness, geometry);
+    fn new(material: &Material, params: &Params<R>, geometry: &Geometry<R>) -> Self {
+        let (d1, g1) = lobe(material, params.roughness, geometry);
         if material.weight2 == 0.0 {
             // roughness2 need not be valid when the second lobe is off.
             return Self {
@@ -138,15 +212,14 @@ impl Lobes {
                 dg: d1 * g1,
             };
         }
-        let (d2, g2) = lobe(material, material.roughness2, geometry);
+        let (d2, g2) = lobe(material, params.roughness2, geometry);
         let (w1, w2) = (1.0 - material.weight2, material.weight2);
-        let d = w1 * d1 + w2 * d2;
-        let dg = w1 * d1 * g1 + w2 * d2 * g2;
+        let d = d1 * w1 + d2 * w2;
+        let dg = d1 * w1 * g1 + d2 * w2 * g2;
         let g = match material.masking {
             Masking::VCavity => g1,
             // Where both D vanish the D-weighted mean is 0/0: fall back to the w-weighted one.
-            Masking::Smith if d > 0.0 => dg / d,
-            Masking::Smith => w1 * g1 + w2 * g2,
+            Masking::Smith => R::select(R::splat(0.0).lt(d), dg / d, g1 * w1 + g2 * w2),
         };
         Self { d, g, dg }
     }
@@ -154,7 +227,7 @@ impl Lobes {
 
 /// `(D_n, G)` of one lobe of roughness `roughness`.
 #[inline(always)]
-fn lobe(material: &Material, roughness: f32, geometry: &Geometry) -> (f32, f32) {
+fn lobe<R: Lanes>(material: &Material, roughness: R, geometry: &Geometry<R>) -> (R, R) {
     let m = Material::evaluated_roughness(roughness);
     let d = material
         .distribution
@@ -164,6 +237,6 @@ fn lobe(material: &Material, roughness: f32, geometry: &Geometry) -> (f32, f32) 
 
 /// Results that would overflow `f32` saturate at `f32::MAX`: never infinite.
 #[inline(always)]
-fn saturate(x: Vec3) -> Vec3 {
-    x.min(Vec3::splat(f32::MAX))
+fn saturate<R: Lanes>(x: V3<R>) -> V3<R> {
+    x.min(R::splat(f32::MAX))
 }

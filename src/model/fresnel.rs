@@ -10,6 +10,7 @@
 
 use super::material::Fresnel;
 use super::math::{pow5, sqr};
+use crate::lanes::{Lanes, V3, WideLanes};
 use glam::Vec3;
 
 /// `η` and `k` are evaluated clamped to `[MIN_INDEX, MAX_INDEX]` (`k` from 0): no material comes
@@ -23,43 +24,47 @@ impl Fresnel {
     #[must_use]
     pub fn eval(self, cos_theta: f32, eta: Vec3, k: Vec3) -> Vec3 {
         self.eval_channels(cos_theta, 0.0, eta, k, is_grey(eta, k))
+            .to_vec3()
     }
 
     /// [`Fresnel::eval`] at the cosine `cos_theta + cos_theta_lo` (the f32 cosine and what it
-    /// leaves of a more precise one), told whether the three channels share one index (`grey
-    /// == is_grey(eta, k)`, which the caller may know once for many evaluations): then `F` is
-    /// evaluated once, with the same result.
+    /// leaves of a more precise one) of each lane, told whether the three channels share one
+    /// index (`grey == is_grey(eta, k)`, which the caller may know once for many evaluations):
+    /// then `F` is evaluated once, with the same result.
     #[inline(always)]
     #[must_use]
-    pub(crate) fn eval_channels(
+    pub(crate) fn eval_channels<R: Lanes>(
         self,
-        cos_theta: f32,
-        cos_theta_lo: f32,
+        cos_theta: R,
+        cos_theta_lo: R,
         eta: Vec3,
         k: Vec3,
         grey: bool,
-    ) -> Vec3 {
+    ) -> V3<R> {
         let eta = eta.clamp(Vec3::splat(MIN_INDEX), Vec3::splat(MAX_INDEX));
         let k = k.clamp(Vec3::ZERO, Vec3::splat(MAX_INDEX));
         let (c, c_lo) = (cos_theta, cos_theta_lo);
+        // Once for all three channels when grey.
+        if grey {
+            return V3::splat(self.channel(c, c_lo, eta.x, k.x));
+        }
+        V3::new(
+            self.channel(c, c_lo, eta.x, k.x),
+            self.channel(c, c_lo, eta.y, k.y),
+            self.channel(c, c_lo, eta.z, k.z),
+        )
+    }
+
+    /// `F` of one channel of index `eta + i k` at the cosine `c + c_lo`.
+    #[inline(always)]
+    fn channel<R: Lanes>(self, c: R, c_lo: R, eta: f32, k: f32) -> R {
         match self {
-            Fresnel::Dielectric => per_channel(grey, eta, k, |eta, _| dielectric(c, c_lo, eta)),
-            Fresnel::Conductor => per_channel(grey, eta, k, |eta, k| conductor(c, eta, k)),
-            Fresnel::Schlick => per_channel(grey, eta, k, |eta, k| {
-                schlick(c, reflectance_at_normal(eta, k))
-            }),
-            Fresnel::One => Vec3::ONE,
+            Fresnel::Dielectric => dielectric(c, c_lo, eta),
+            Fresnel::Conductor => conductor(c, eta, k),
+            Fresnel::Schlick => schlick(c, R::splat(reflectance_at_normal(eta, k))),
+            Fresnel::One => R::splat(1.0),
         }
     }
-}
-
-/// `f(eta, k)` per channel; once for all three when `grey`.
-#[inline(always)]
-fn per_channel(grey: bool, eta: Vec3, k: Vec3, f: impl Fn(f32, f32) -> f32) -> Vec3 {
-    if grey {
-        return Vec3::splat(f(eta.x, k.x));
-    }
-    Vec3::new(f(eta.x, k.x), f(eta.y, k.y), f(eta.z, k.z))
 }
 
 /// Whether the index `eta + i k` is the same in the three channels.
@@ -80,27 +85,27 @@ pub fn reflectance_at_normal(eta: f32, k: f32) -> f32 {
 /// f32 `c` leaves of a more precise cosine, 0 when `c` is exact).
 #[inline(always)]
 #[must_use]
-pub fn dielectric(c: f32, c_lo: f32, eta: f32) -> f32 {
+pub fn dielectric<R: Lanes>(c: R, c_lo: R, eta: f32) -> R {
     // (η−1)(η+1) rather than η² − 1: exact-ish for η close to 1, where F is tiny.
     let eta2_minus_1 = (eta - 1.0) * (eta + 1.0);
     // g² = η² − sin²θ cancels near the critical angle of η < 1, where F is steep in g: in f64,
     // from the precise cosine (an f32 c alone would be off by up to 3e-8 in g²).
-    let (c64, eta64) = (f64::from(c) + f64::from(c_lo), f64::from(eta));
-    let eta2_cos2_t = ((eta64 - 1.0) * (eta64 + 1.0) + c64 * c64) as f32;
-    // Total internal reflection, and grazing incidence. (g² = 0 with c > 0 is the critical
-    // angle, where the formula below gives 1, or η = 1 with c² underflowing, where it gives 0.)
-    if eta2_cos2_t < 0.0 || c <= 0.0 {
-        return 1.0;
-    }
+    let (c64, eta64) = (c.widen() + c_lo.widen(), f64::from(eta));
+    let eta2_cos2_t = (c64 * c64 + (eta64 - 1.0) * (eta64 + 1.0)).narrow();
     // With p = g + c, g − c = (η² − 1)/p (no cancellation of a subtraction) and
     // q = p·[c(g − c) + 1] = c(η² − 1) + p: (g − c)/(g + c) = (η² − 1)/p² and
     // [c(g + c) − 1]/[c(g − c) + 1] = (cp − 1)p/q, two divisions.
     let p = eta2_cos2_t.sqrt() + c;
     let q = c * eta2_minus_1 + p;
     // p² underflows only for η = 1 and c < 1e-19, where the term is 0 (not 0/0).
-    let ratio = eta2_minus_1 / sqr(p).max(f32::MIN_POSITIVE);
+    let ratio = R::splat(eta2_minus_1) / sqr(p).max(R::splat(f32::MIN_POSITIVE));
     let a = (c * p - 1.0) * p / q;
-    0.5 * sqr(ratio) * (1.0 + sqr(a))
+    let f = sqr(ratio) * 0.5 * (sqr(a) + 1.0);
+    // Total internal reflection, and grazing incidence, reflect everything. (g² = 0 with c > 0
+    // is the critical angle, where the formula gives 1, or η = 1 with c² underflowing, where it
+    // gives 0.)
+    let total = eta2_cos2_t.lt(R::splat(0.0)) | c.le(R::splat(0.0));
+    R::select(total, R::splat(1.0), f)
 }
 
 /// The exact conductor Fresnel term for the complex index `ñ = η + i k`.
@@ -112,35 +117,40 @@ pub fn dielectric(c: f32, c_lo: f32, eta: f32) -> f32 {
 /// even where `F` is small (`ñ` close to 1).
 #[inline(always)]
 #[must_use]
-pub fn conductor(c: f32, eta: f32, k: f32) -> f32 {
+pub fn conductor<R: Lanes>(c: R, eta: f32, k: f32) -> R {
     // Below 1e-6, F is within ~1e-5 of its limit and |c + w|⁴ could underflow.
-    let c = c.max(1e-6);
+    let c = c.max(R::splat(1e-6));
     let c2 = sqr(c);
     let two_eta_k = 2.0 * eta * k;
     // ñ² − 1 = u + 2iηk, with η² − 1 formed without cancellation.
     let u = (eta - 1.0) * (eta + 1.0) - sqr(k);
     // z = ñ² − sin²θ = (u + c²) + 2iηk and w = √z = a + ib, each part from the stable branch.
-    let re_z = u + c2;
+    let re_z = c2 + u;
     // |z|: both parts stay below ~1e6 for the clamped indices, so no overflow.
     let abs_z = (sqr(re_z) + sqr(two_eta_k)).sqrt();
-    let (a, b) = if re_z >= 0.0 {
-        let a = (0.5 * (abs_z + re_z)).sqrt();
-        (a, if a > 0.0 { 0.5 * two_eta_k / a } else { 0.0 })
-    } else {
-        let b = (0.5 * (abs_z - re_z)).sqrt();
-        (0.5 * two_eta_k / b, b)
-    };
+    let (a_pos, b_neg) = (((abs_z + re_z) * 0.5).sqrt(), ((abs_z - re_z) * 0.5).sqrt());
+    let positive = re_z.ge(R::splat(0.0));
+    let a = R::select(positive, a_pos, other_part(two_eta_k, b_neg));
+    let b = R::select(positive, other_part(two_eta_k, a_pos), b_neg);
     let c_plus_w = sqr(c + a) + sqr(b);
-    let n2c_plus_w = sqr((u + 1.0) * c + a) + sqr(two_eta_k * c + b);
-    let brewster = sqr((u + 2.0) * c2 - 1.0) + sqr(two_eta_k * c2);
-    let f = 0.5 * (sqr(u) + sqr(two_eta_k)) * (1.0 / sqr(c_plus_w) + brewster / sqr(n2c_plus_w));
+    let n2c_plus_w = sqr(c * (u + 1.0) + a) + sqr(c * two_eta_k + b);
+    let brewster = sqr(c2 * (u + 2.0) - 1.0) + sqr(c2 * two_eta_k);
+    let f = (sqr(c_plus_w).recip() + brewster / sqr(n2c_plus_w)) * (0.5 * (sqr(u) + sqr(two_eta_k)));
     // Near grazing incidence F → 1, and rounding can overshoot it by an ulp.
-    f.min(1.0)
+    f.min(R::splat(1.0))
+}
+
+/// The part of `w = a + ib` (`2ab = two_eta_k`) that is not `part`: `ηk/part`, and 0 where
+/// `part = 0` (and so `k = 0`), not 0/0.
+#[inline(always)]
+fn other_part<R: Lanes>(two_eta_k: f32, part: R) -> R {
+    let q = R::splat(0.5 * two_eta_k) / part;
+    R::select(R::splat(0.0).lt(part), q, R::splat(0.0))
 }
 
 /// Schlick's approximation with reflectance `f0` at normal incidence.
 #[inline(always)]
 #[must_use]
-pub fn schlick(c: f32, f0: f32) -> f32 {
-    f0 + (1.0 - f0) * pow5(1.0 - c)
+pub fn schlick<R: Lanes>(c: R, f0: R) -> R {
+    f0 + (R::splat(1.0) - f0) * pow5(R::splat(1.0) - c)
 }

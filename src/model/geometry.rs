@@ -7,37 +7,48 @@
 //! which is what a sharp highlight's `tan²θ_m/m²` needs, and `v·h` of a grazing mirror
 //! configuration (`l → −v`) its relative precision.
 
-use glam::{DVec3, Vec3};
+use crate::lanes::{Lanes, V3, WideLanes};
+use glam::Vec3;
 
 /// Cosines and squared sines of the angles of one configuration, in the notation of pbrt:
 /// `θ_i` is the angle of `l` (incident, towards the light), `θ_o` that of `v` (outgoing, towards
-/// the viewer) and `θ_m` that of the half vector `h`, all measured from `n`.
+/// the viewer) and `θ_m` that of the half vector `h`, all measured from `n`. One configuration
+/// per lane of `R`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Geometry {
+pub struct Geometry<R = f32> {
     /// `n·l`.
-    pub cos_theta_i: f32,
+    pub cos_theta_i: R,
     /// `n·v` (after the two-sided flip).
-    pub cos_theta_o: f32,
+    pub cos_theta_o: R,
     /// `n·h`; 0 when `l = −v`.
-    pub cos_theta_m: f32,
+    pub cos_theta_m: R,
     /// `v·h = l·h`; 0 when `l = −v`.
-    pub cos_theta_d: f32,
+    pub cos_theta_d: R,
     /// What `cos_theta_d` leaves of the f64 cosine, `v·h − cos_theta_d`: the Fresnel term of a
     /// dielectric near its critical angle needs `v·h` beyond f32.
-    pub cos_theta_d_lo: f32,
+    pub cos_theta_d_lo: R,
     /// `sin²θ_i = 1 − cos²θ_i`.
-    pub sin2_theta_i: f32,
+    pub sin2_theta_i: R,
     /// `sin²θ_o = 1 − cos²θ_o`.
-    pub sin2_theta_o: f32,
+    pub sin2_theta_o: R,
     /// `sin²θ_m = 1 − cos²θ_m`; 1 when `l = −v`.
-    pub sin2_theta_m: f32,
+    pub sin2_theta_m: R,
 }
 
 /// Whether `w` can serve as a direction: every component finite, not all zero.
 #[inline(always)]
 #[must_use]
 pub fn is_valid_direction(w: Vec3) -> bool {
-    w.is_finite() && w != Vec3::ZERO
+    is_valid_lanes(w.into())
+}
+
+/// [`is_valid_direction`] of each lane.
+#[inline(always)]
+#[must_use]
+pub fn is_valid_lanes<R: Lanes>(w: V3<R>) -> R::Mask {
+    let (inf, zero) = (R::splat(f32::INFINITY), R::splat(0.0));
+    let finite = w.x.abs().lt(inf) & w.y.abs().lt(inf) & w.z.abs().lt(inf);
+    finite & !(w.x.eq(zero) & w.y.eq(zero) & w.z.eq(zero))
 }
 
 impl Geometry {
@@ -52,65 +63,78 @@ impl Geometry {
     }
 
     /// [`Geometry::new`] without the validity check: zero or non-finite vectors give
-    /// meaningless (NaN) values. For kernels that check validity separately.
+    /// meaningless (NaN) values.
     #[inline(always)]
     #[must_use]
     pub fn from_directions(n: Vec3, l: Vec3, v: Vec3, two_sided: bool) -> Self {
-        let (n, l, v) = (n.as_dvec3(), l.as_dvec3(), v.as_dvec3());
+        Self::from_lanes(n.into(), l.into(), v.into(), two_sided)
+    }
+}
+
+impl<R: Lanes> Geometry<R> {
+    /// [`Geometry::from_directions`] of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn from_lanes(n: V3<R>, l: V3<R>, v: V3<R>, two_sided: bool) -> Self {
+        let (n, l, v) = (widen(n), widen(l), widen(v));
+        let splat = <R::Wide as WideLanes>::splat;
         // Products of f32 values are exact in f64 and every finite f32 vector squares without
         // overflow or underflow there; the dots are summed without error ([`exact_dot`]), so a
         // grazing cosine keeps its relative precision in any frame, and scaling a vector by a
         // power of two changes no bit of the result.
         let (r_n, r_l, r_v) = (
-            recip_sqrt(n.length_squared()),
-            recip_sqrt(l.length_squared()),
-            recip_sqrt(v.length_squared()),
+            recip_sqrt(length_squared(n)),
+            recip_sqrt(length_squared(l)),
+            recip_sqrt(length_squared(v)),
         );
         let cos_theta_i = cosine(n, r_n, l, r_l);
         let cos_theta_o = cosine(n, r_n, v, r_v);
         // Two-sided: n → −n when v is behind it.
-        let flip = if two_sided && cos_theta_o < 0.0 {
-            -1.0
+        let (cos_theta_i, cos_theta_o) = if two_sided {
+            let flip = cos_theta_o.lt(splat(0.0));
+            (
+                R::Wide::select(flip, -cos_theta_i, cos_theta_i),
+                R::Wide::select(flip, -cos_theta_o, cos_theta_o),
+            )
         } else {
-            1.0
+            (cos_theta_i, cos_theta_o)
         };
-        let (cos_theta_i, cos_theta_o) = (flip * cos_theta_i, flip * cos_theta_o);
         // |h|² = |l̂ + v̂|² = 2 (1 + l̂·v̂). As l → −v (grazing mirror configurations) the sum
         // cancels; there Lagrange's identity gives it without: 1 + l̂·v̂ = |l̂ × v̂|²/(1 − l̂·v̂),
         // the cross product's components being differences of exact products. l = −v (or any
         // exact negative multiple) has no half vector: |h|² = 0.
         // (l̂·v̂ itself needs no exact sum: neither branch below cancels on it.)
         let r_lv = r_l * r_v;
-        let cos_theta_lv = l.dot(v) * r_lv;
-        let sin2_theta_lv = l.cross(v).length_squared() * (r_lv * r_lv);
-        let one_minus_lv = 1.0 - cos_theta_lv;
+        let cos_theta_lv = dot(l, v) * r_lv;
+        let sin2_theta_lv = length_squared(cross(l, v)) * (r_lv * r_lv);
+        let one_minus_lv = splat(1.0) - cos_theta_lv;
         // 1/(1 − l̂·v̂) as the square of a reciprocal square root: no division.
-        let recip_one_minus_lv = sqr64(recip_sqrt(one_minus_lv.max(1.0)));
-        let h_h = if cos_theta_lv < 0.0 {
-            2.0 * sin2_theta_lv * recip_one_minus_lv
-        } else {
-            2.0 * (1.0 + cos_theta_lv)
-        };
-        let has_half = h_h > 0.0;
+        let recip_one_minus_lv = sqr64(recip_sqrt(one_minus_lv.max(splat(1.0))));
+        let h_h = R::Wide::select(
+            cos_theta_lv.lt(splat(0.0)),
+            sin2_theta_lv * 2.0 * recip_one_minus_lv,
+            (cos_theta_lv + 1.0) * 2.0,
+        );
+        let has_half = splat(0.0).lt(h_h);
         let r_h = recip_sqrt(h_h);
         // n̂·ĥ = (n̂·l̂ + n̂·v̂)/|h| and v̂·ĥ = |h|/2.
         let cos_theta_m = ((cos_theta_i + cos_theta_o) * r_h).clamp(-1.0, 1.0);
-        let cos_theta_d = (0.5 * h_h * r_h).min(1.0);
-        let (cos_theta_i, cos_theta_o) =
-            (cos_theta_i.clamp(-1.0, 1.0), cos_theta_o.clamp(-1.0, 1.0));
+        let cos_theta_d = (h_h * 0.5 * r_h).min(splat(1.0));
+        let (cos_theta_i, cos_theta_o) = (cos_theta_i.clamp(-1.0, 1.0), cos_theta_o.clamp(-1.0, 1.0));
+        let (cos_theta_m, cos_theta_d) = (
+            R::Wide::select(has_half, cos_theta_m, splat(0.0)),
+            R::Wide::select(has_half, cos_theta_d, splat(0.0)),
+        );
+        let cos_theta_d32 = cos_theta_d.narrow();
         Self {
-            cos_theta_i: cos_theta_i as f32,
-            cos_theta_o: cos_theta_o as f32,
-            cos_theta_m: if has_half { cos_theta_m as f32 } else { 0.0 },
-            cos_theta_d: if has_half { cos_theta_d as f32 } else { 0.0 },
-            cos_theta_d_lo: if has_half {
-                (cos_theta_d - f64::from(cos_theta_d as f32)) as f32
-            } else {
-                0.0
-            },
+            cos_theta_i: cos_theta_i.narrow(),
+            cos_theta_o: cos_theta_o.narrow(),
+            cos_theta_m: cos_theta_m.narrow(),
+            cos_theta_d: cos_theta_d32,
+            cos_theta_d_lo: (cos_theta_d - cos_theta_d32.widen()).narrow(),
             sin2_theta_i: sin2(cos_theta_i),
             sin2_theta_o: sin2(cos_theta_o),
-            sin2_theta_m: if has_half { sin2(cos_theta_m) } else { 1.0 },
+            sin2_theta_m: R::Wide::select(has_half, sin2_wide(cos_theta_m), splat(1.0)).narrow(),
         }
     }
 
@@ -118,18 +142,67 @@ impl Geometry {
     /// that `f32` can still tell from the horizon (`v·h` of `l ≈ −v` can round to 0).
     #[inline(always)]
     #[must_use]
-    pub fn is_reflection(&self) -> bool {
-        self.cos_theta_i > 0.0
-            && self.cos_theta_o > 0.0
-            && self.cos_theta_m > 0.0
-            && self.cos_theta_d > 0.0
+    pub fn is_reflection(&self) -> R::Mask {
+        let zero = R::splat(0.0);
+        zero.lt(self.cos_theta_i)
+            & zero.lt(self.cos_theta_o)
+            & zero.lt(self.cos_theta_m)
+            & zero.lt(self.cos_theta_d)
     }
+
+    /// Each lane where `mask` is false replaced by normal incidence and reflection (`n = l =
+    /// v`): a configuration every formula evaluates in normal numbers, so that lanes whose
+    /// value is dropped cost no slow path (subnormals, NaN) and the result does not depend on
+    /// the processor's treatment of subnormals.
+    #[inline(always)]
+    #[must_use]
+    pub fn or_normal_incidence(self, mask: R::Mask) -> Self {
+        let (one, zero) = (R::splat(1.0), R::splat(0.0));
+        Self {
+            cos_theta_i: R::select(mask, self.cos_theta_i, one),
+            cos_theta_o: R::select(mask, self.cos_theta_o, one),
+            cos_theta_m: R::select(mask, self.cos_theta_m, one),
+            cos_theta_d: R::select(mask, self.cos_theta_d, one),
+            cos_theta_d_lo: R::select(mask, self.cos_theta_d_lo, zero),
+            sin2_theta_i: R::select(mask, self.sin2_theta_i, zero),
+            sin2_theta_o: R::select(mask, self.sin2_theta_o, zero),
+            sin2_theta_m: R::select(mask, self.sin2_theta_m, zero),
+        }
+    }
+}
+
+/// Each component in f64.
+#[inline(always)]
+fn widen<R: Lanes>(w: V3<R>) -> V3<R::Wide> {
+    V3::new(w.x.widen(), w.y.widen(), w.z.widen())
+}
+
+/// `a·b`, plainly.
+#[inline(always)]
+fn dot<W: WideLanes>(a: V3<W>, b: V3<W>) -> W {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `|a|²`.
+#[inline(always)]
+fn length_squared<W: WideLanes>(a: V3<W>) -> W {
+    dot(a, a)
+}
+
+/// `a × b`.
+#[inline(always)]
+fn cross<W: WideLanes>(a: V3<W>, b: V3<W>) -> V3<W> {
+    V3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
 }
 
 /// The cosine of the angle between `a` and `b`, whose reciprocal lengths are `r_a` and `r_b`:
 /// the one formula of every cosine with the normal.
 #[inline(always)]
-fn cosine(a: DVec3, r_a: f64, b: DVec3, r_b: f64) -> f64 {
+fn cosine<W: WideLanes>(a: V3<W>, r_a: W, b: V3<W>, r_b: W) -> W {
     exact_dot(a, b) * (r_a * r_b)
 }
 
@@ -138,19 +211,19 @@ fn cosine(a: DVec3, r_a: f64, b: DVec3, r_b: f64) -> f64 {
 #[inline]
 #[must_use]
 pub fn cos_theta(a: Vec3, b: Vec3) -> f32 {
-    let (a, b) = (a.as_dvec3(), b.as_dvec3());
+    let (a, b) = (widen(V3::from(a)), widen(V3::from(b)));
     let c = cosine(
         a,
-        recip_sqrt(a.length_squared()),
+        recip_sqrt(length_squared(a)),
         b,
-        recip_sqrt(b.length_squared()),
+        recip_sqrt(length_squared(b)),
     );
     c.clamp(-1.0, 1.0) as f32
 }
 
 /// `x²` in f64.
 #[inline(always)]
-fn sqr64(x: f64) -> f64 {
+fn sqr64<W: WideLanes>(x: W) -> W {
     x * x
 }
 
@@ -158,7 +231,7 @@ fn sqr64(x: f64) -> f64 {
 /// summed by error-free transformations (Knuth's two-sum): the exact dot product rounded about
 /// once, even where it is far smaller than `|a||b|` (a grazing cosine in a rotated frame).
 #[inline(always)]
-fn exact_dot(a: DVec3, b: DVec3) -> f64 {
+fn exact_dot<W: WideLanes>(a: V3<W>, b: V3<W>) -> W {
     let (x, y, z) = (a.x * b.x, a.y * b.y, a.z * b.z);
     let (s, e1) = two_sum(x, y);
     let (t, e2) = two_sum(s, z);
@@ -167,18 +240,24 @@ fn exact_dot(a: DVec3, b: DVec3) -> f64 {
 
 /// `(s, e)` with `s = fl(a + b)` and `s + e = a + b` exactly (Knuth 1969).
 #[inline(always)]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
+fn two_sum<W: WideLanes>(a: W, b: W) -> (W, W) {
     let s = a + b;
     let b_virtual = s - a;
     (s, (a - (s - b_virtual)) + (b - b_virtual))
 }
 
-/// `sin²θ = (1 − cos θ)(1 + cos θ)` from an f64 cosine, rounded to f32. The cosine's absolute
-/// error (a few 1e-16) makes an absolute error of about 1e-15 here; near θ = 0 every formula
-/// divides `sin²θ` by `m² >= 1e-8` at most, so the relative error of a result stays below 1e-7.
+/// `sin²θ = (1 − cos θ)(1 + cos θ)` from an f64 cosine.
 #[inline(always)]
-fn sin2(cos_theta: f64) -> f32 {
-    ((1.0 - cos_theta) * (1.0 + cos_theta)) as f32
+fn sin2_wide<W: WideLanes>(cos_theta: W) -> W {
+    (W::splat(1.0) - cos_theta) * (cos_theta + 1.0)
+}
+
+/// [`sin2_wide`] rounded to f32. The cosine's absolute error (a few 1e-16) makes an absolute
+/// error of about 1e-15 here; near θ = 0 every formula divides `sin²θ` by `m² >= 1e-8` at most,
+/// so the relative error of a result stays below 1e-7.
+#[inline(always)]
+fn sin2<W: WideLanes>(cos_theta: W) -> W::Narrow {
+    sin2_wide(cos_theta).narrow()
 }
 
 /// `1/√x` for a normal `x > 0` to f64 precision using only multiplications (f64 division and
@@ -187,16 +266,18 @@ fn sin2(cos_theta: f64) -> f32 {
 /// `e = 1 − x r²`) brings that to 2e-4, two Newton steps to 3e-8 and then 1.2e-15. Any
 /// magnitude an f32 vector can square to is normal in f64.
 #[inline(always)]
-fn recip_sqrt(x: f64) -> f64 {
-    const MAGIC: u64 = 0x5fe6_eb50_c7b5_37a9;
-    // Wrapping: the kernels also run this on the NaNs of invalid elements (and drop them),
-    // whose sign bit may be set.
-    let r = f64::from_bits(MAGIC.wrapping_sub(x.to_bits() >> 1));
-    let e = 1.0 - x * r * r;
-    let r = r + r * e * (0.5 + 0.375 * e);
-    let half_x = 0.5 * x;
-    let newton = |r: f64| r * (1.5 - half_x * r * r);
-    newton(newton(r))
+fn recip_sqrt<W: WideLanes>(x: W) -> W {
+    let r = x.recip_sqrt_estimate();
+    let e = W::splat(1.0) - x * r * r;
+    let r = r + r * e * (e * 0.375 + 0.5);
+    let half_x = x * 0.5;
+    newton_step(newton_step(r, half_x), half_x)
+}
+
+/// One Newton step for `1/√x`, given `x/2`.
+#[inline(always)]
+fn newton_step<W: WideLanes>(r: W, half_x: W) -> W {
+    r * (W::splat(1.5) - half_x * r * r)
 }
 
 #[cfg(test)]

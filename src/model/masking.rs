@@ -8,24 +8,25 @@
 
 use super::geometry::Geometry;
 use super::material::{Distribution, Masking};
+use crate::lanes::Lanes;
 
 impl Masking {
     /// `G` for a reflecting configuration (`geometry.is_reflection()`), distribution
     /// `distribution` with roughness `m` (only Smith depends on them).
     #[inline(always)]
     #[must_use]
-    pub fn g(self, distribution: Distribution, m: f32, geometry: &Geometry) -> f32 {
+    pub fn g<R: Lanes>(self, distribution: Distribution, m: R, geometry: &Geometry<R>) -> R {
         match self {
             Masking::VCavity => {
-                let k = 2.0 * geometry.cos_theta_m / geometry.cos_theta_d;
+                let k = geometry.cos_theta_m * 2.0 / geometry.cos_theta_d;
                 (k * geometry.cos_theta_o)
                     .min(k * geometry.cos_theta_i)
-                    .min(1.0)
+                    .min(R::splat(1.0))
             }
             Masking::Smith => {
                 let lambda_o = distribution.lambda(m, geometry.cos_theta_o, geometry.sin2_theta_o);
                 let lambda_i = distribution.lambda(m, geometry.cos_theta_i, geometry.sin2_theta_i);
-                1.0 / (1.0 + lambda_o + lambda_i)
+                (R::splat(1.0) + lambda_o + lambda_i).recip()
             }
         }
     }

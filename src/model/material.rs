@@ -153,7 +153,7 @@ impl Material {
     /// [[`Material::MIN_ROUGHNESS`], [`Material::MAX_ROUGHNESS`]].
     #[inline(always)]
     #[must_use]
-    pub fn evaluated_roughness(m: f32) -> f32 {
+    pub fn evaluated_roughness<R: crate::lanes::Lanes>(m: R) -> R {
         m.clamp(Self::MIN_ROUGHNESS, Self::MAX_ROUGHNESS)
     }
 

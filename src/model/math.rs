@@ -1,16 +1,18 @@
 //! Small numerical helpers that keep the formulas one line long.
 
+use crate::lanes::{Lanes, polynomial};
+
 /// `x²`.
 #[inline(always)]
 #[must_use]
-pub fn sqr(x: f32) -> f32 {
+pub fn sqr<R: Lanes>(x: R) -> R {
     x * x
 }
 
 /// `x⁵`, for Schlick's `(1 − c)⁵`.
 #[inline(always)]
 #[must_use]
-pub fn pow5(x: f32) -> f32 {
+pub fn pow5<R: Lanes>(x: R) -> R {
     let x2 = x * x;
     x2 * x2 * x
 }
@@ -27,16 +29,23 @@ pub(crate) const FRAC_1_SQRT_PI: f32 = 0.564_189_6;
 /// `exp`, no branches: it vectorizes; a caller that needs `e^{−x²}` anyway shares it.
 #[inline(always)]
 #[must_use]
-pub fn erfcx(x: f32) -> f32 {
-    let t = 1.0 / (1.0 + 0.5 * x);
-    let p = -1.265_512_2
-        + t * (1.000_023_7
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_204
-                                + t * (1.488_515_9 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+pub fn erfcx<R: Lanes>(x: R) -> R {
+    let t = (x * 0.5 + 1.0).recip();
+    let p = polynomial(
+        t,
+        [
+            -1.265_512_2,
+            1.000_023_7,
+            0.374_091_96,
+            0.096_784_18,
+            -0.186_288_06,
+            0.278_868_07,
+            -1.135_204,
+            1.488_515_9,
+            -0.822_152_23,
+            0.170_872_77,
+        ],
+    );
     t * exp(p)
 }
 
@@ -47,63 +56,55 @@ pub const EXP_FLUSH: f32 = -69.0;
 
 /// `e^x`, accurate to about 1 ulp; 0 below [`EXP_FLUSH`] and `∞` above 88.8. Branch-free
 /// arithmetic (Cody–Waite reduction `x = n ln 2 + r`, a degree-7 polynomial for `e^r`, exponent
-/// bits for `2^n`), so that loops over it vectorize, unlike calls into libm.
+/// bits for `2^n`), so that it vectorizes, unlike calls into libm.
 #[inline(always)]
 #[must_use]
-pub fn exp(x: f32) -> f32 {
+pub fn exp<R: Lanes>(x: R) -> R {
     const LN2_HI: f32 = 0.693_145_75; // ln 2 with its low bits zero: n·LN2_HI is exact
     const LN2_LO: f32 = 1.428_606_8e-6;
-    let flush = x < EXP_FLUSH;
+    let flush = x.lt(R::splat(EXP_FLUSH));
     let x = x.clamp(EXP_FLUSH, 89.0);
-    // Round to nearest by the 1.5·2^23 trick, which also leaves n as an integer in the low
-    // mantissa bits: neither libm's roundf nor a float-to-int conversion, both of which stop
-    // vectorization.
+    // Round to nearest by the 1.5·2^23 trick: no rounding instruction or call.
     const ROUND: f32 = 12_582_912.0;
-    let shifted = x * std::f32::consts::LOG2_E + ROUND;
-    let n = shifted - ROUND;
+    let n = x.mul_add(R::splat(std::f32::consts::LOG2_E), R::splat(ROUND)) - ROUND;
     let r = x - n * LN2_HI - n * LN2_LO;
-    let p = 1.0
-        + r * (1.0
-            + r * (0.5
-                + r * (1.0 / 6.0
-                    + r * (1.0 / 24.0
-                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
-    // 2^n in two normal halves: n spans [−150, 128], beyond one exponent field.
-    let n = shifted.to_bits() as i32 - ROUND.to_bits() as i32;
-    let half = n >> 1;
-    let e = p * pow2(half) * pow2(n - half);
-    if flush { 0.0 } else { e }
-}
-
-/// `2^k` for `k` in [−126, 127].
-#[inline(always)]
-fn pow2(k: i32) -> f32 {
-    f32::from_bits(((k + 127) as u32) << 23)
+    let p = polynomial(
+        r,
+        [
+            1.0,
+            1.0,
+            0.5,
+            1.0 / 6.0,
+            1.0 / 24.0,
+            1.0 / 120.0,
+            1.0 / 720.0,
+            1.0 / 5040.0,
+        ],
+    );
+    // n is in [−100, 129]: 2^n = 2·2^(n−1), two normal factors, exact.
+    let e = (p * 2.0) * (n - 1.0).exp2i();
+    R::select(flush, R::splat(0.0), e)
 }
 
 /// The natural logarithm of `x > 0` (subnormals included), accurate to a few ulp; branch-free
 /// like [`exp`].
 #[inline(always)]
 #[must_use]
-pub fn ln(x: f32) -> f32 {
+pub fn ln<R: Lanes>(x: R) -> R {
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
     // Subnormals: scale into the normal range first.
-    let subnormal = x < f32::MIN_POSITIVE;
-    let x = if subnormal { x * 8_388_608.0 } else { x };
-    let bits = x.to_bits();
-    let mut e = ((bits >> 23) & 0xff) as i32 - 127 - if subnormal { 23 } else { 0 };
+    let subnormal = x.lt(R::splat(f32::MIN_POSITIVE));
+    let x = R::select(subnormal, x * 8_388_608.0, x);
+    let (e, m) = x.frexp();
+    let e = e - R::select(subnormal, R::splat(23.0), R::splat(0.0));
     // x = 2^e · m with m in [1/√2, √2): ln m = 2 atanh((m − 1)/(m + 1)), a fast series there.
-    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
-    if m > std::f32::consts::SQRT_2 {
-        m *= 0.5;
-        e += 1;
-    }
+    let high = m.gt(R::splat(std::f32::consts::SQRT_2));
+    let (m, e) = (R::select(high, m * 0.5, m), R::select(high, e + 1.0, e));
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let ln_m =
-        2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
-    let e = e as f32;
+    let series = polynomial(s2, [1.0, 1.0 / 3.0, 1.0 / 5.0, 1.0 / 7.0, 1.0 / 9.0]);
+    let ln_m = s * 2.0 * series;
     e * LN2_HI + (e * LN2_LO + ln_m)
 }
 
@@ -111,8 +112,9 @@ pub fn ln(x: f32) -> f32 {
 /// with `u = 1 + x` rounded).
 #[inline(always)]
 #[must_use]
-pub fn ln_1p(x: f32) -> f32 {
-    let u = 1.0 + x;
+pub fn ln_1p<R: Lanes>(x: R) -> R {
+    let u = x + 1.0;
     let d = u - 1.0;
-    if d == 0.0 { x } else { ln(u) * (x / d) }
+    // d = 0: x is below half an ulp of 1, and ln(1 + x) = x to f32 precision.
+    R::select(d.eq(R::splat(0.0)), x, ln(u) * (x / d))
 }

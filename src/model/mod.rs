@@ -20,7 +20,6 @@ pub mod presets;
 pub mod sample;
 
 pub(crate) use enums::abi_enums;
-pub(crate) use eval::eval_geometry_channels;
 pub use eval::{Terms, eval, eval_geometry, eval_terms};
 pub use fresnel::is_grey;
 pub use geometry::{Geometry, is_valid_direction};

@@ -1,0 +1,366 @@
+//! Eight lanes of AVX2 with FMA: [`F32x8`] and its `f64` companion [`F64x8`] (two registers).
+//!
+//! Every method is one or a few intrinsics, `#[inline(always)]`, so that inside a kernel
+//! compiled with `#[target_feature(enable = "avx2,fma")]` the whole model becomes one loop
+//! body without calls.
+
+use super::scalar::RECIP_SQRT_MAGIC;
+use super::{Lanes, V3, WideLanes};
+use crate::lanes::Memory;
+use glam::Vec3;
+use std::arch::x86_64::*;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// Eight `f32` lanes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F32x8(__m256);
+
+/// A mask of [`F32x8`]: all bits set in a true lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct M32x8(__m256);
+
+/// Eight `f64` lanes in two registers: lanes 0–3, then 4–7.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F64x8([__m256d; 2]);
+
+/// A mask of [`F64x8`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct M64x8([__m256d; 2]);
+
+/// Runs intrinsics. SAFETY (every use): values of these types exist only in kernels that run
+/// after `Isa::Avx2.is_supported()` (see the module documentation of `crate::lanes`).
+macro_rules! avx {
+    ($e:expr) => {
+        unsafe { $e }
+    };
+}
+
+/// Implements a binary operator lane by lane with one intrinsic per register.
+macro_rules! binary {
+    ($trait:ident, $method:ident, $f32:ident, $f64:ident) => {
+        impl $trait for F32x8 {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: Self) -> Self {
+                F32x8(avx!($f32(self.0, o.0)))
+            }
+        }
+        impl $trait<f32> for F32x8 {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: f32) -> Self {
+                self.$method(<F32x8 as Lanes>::splat(o))
+            }
+        }
+        impl $trait for F64x8 {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: Self) -> Self {
+                let ([a0, a1], [b0, b1]) = (self.0, o.0);
+                F64x8(avx!([$f64(a0, b0), $f64(a1, b1)]))
+            }
+        }
+        impl $trait<f64> for F64x8 {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, o: f64) -> Self {
+                self.$method(<F64x8 as WideLanes>::splat(o))
+            }
+        }
+    };
+}
+
+binary!(Add, add, _mm256_add_ps, _mm256_add_pd);
+binary!(Sub, sub, _mm256_sub_ps, _mm256_sub_pd);
+binary!(Mul, mul, _mm256_mul_ps, _mm256_mul_pd);
+
+impl Div for F32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        F32x8(avx!(_mm256_div_ps(self.0, o.0)))
+    }
+}
+
+impl Neg for F32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        F32x8(avx!(_mm256_xor_ps(self.0, _mm256_set1_ps(-0.0))))
+    }
+}
+
+impl Neg for F64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        let [a0, a1] = self.0;
+        avx!({
+            let sign = _mm256_set1_pd(-0.0);
+            F64x8([_mm256_xor_pd(a0, sign), _mm256_xor_pd(a1, sign)])
+        })
+    }
+}
+
+impl BitAnd for M32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        M32x8(avx!(_mm256_and_ps(self.0, o.0)))
+    }
+}
+
+impl BitOr for M32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        M32x8(avx!(_mm256_or_ps(self.0, o.0)))
+    }
+}
+
+impl Not for M32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        M32x8(avx!(_mm256_xor_ps(
+            self.0,
+            _mm256_castsi256_ps(_mm256_set1_epi32(-1))
+        )))
+    }
+}
+
+impl BitAnd for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        let ([a0, a1], [b0, b1]) = (self.0, o.0);
+        M64x8(avx!([_mm256_and_pd(a0, b0), _mm256_and_pd(a1, b1)]))
+    }
+}
+
+impl BitOr for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        let ([a0, a1], [b0, b1]) = (self.0, o.0);
+        M64x8(avx!([_mm256_or_pd(a0, b0), _mm256_or_pd(a1, b1)]))
+    }
+}
+
+impl Not for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        let [a0, a1] = self.0;
+        avx!({
+            let ones = _mm256_castsi256_pd(_mm256_set1_epi32(-1));
+            M64x8([_mm256_xor_pd(a0, ones), _mm256_xor_pd(a1, ones)])
+        })
+    }
+}
+
+impl Lanes for F32x8 {
+    type Mask = M32x8;
+    type Wide = F64x8;
+
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        F32x8(avx!(_mm256_set1_ps(x)))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F32x8(avx!(_mm256_sqrt_ps(self.0)))
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        F32x8(avx!(_mm256_min_ps(self.0, other.0)))
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        F32x8(avx!(_mm256_max_ps(self.0, other.0)))
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        F32x8(avx!(_mm256_fmadd_ps(self.0, a.0, b.0)))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F32x8(avx!(_mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0)))
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> M32x8 {
+        M32x8(avx!(_mm256_cmp_ps::<_CMP_LT_OQ>(self.0, other.0)))
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> M32x8 {
+        M32x8(avx!(_mm256_cmp_ps::<_CMP_LE_OQ>(self.0, other.0)))
+    }
+    #[inline(always)]
+    fn eq(self, other: Self) -> M32x8 {
+        M32x8(avx!(_mm256_cmp_ps::<_CMP_EQ_OQ>(self.0, other.0)))
+    }
+    #[inline(always)]
+    fn select(mask: M32x8, a: Self, b: Self) -> Self {
+        F32x8(avx!(_mm256_blendv_ps(b.0, a.0, mask.0)))
+    }
+    #[inline(always)]
+    fn widen(self) -> F64x8 {
+        avx!(F64x8([
+            _mm256_cvtps_pd(_mm256_castps256_ps128(self.0)),
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(self.0)),
+        ]))
+    }
+    #[inline(always)]
+    fn exp2i(self) -> Self {
+        avx!({
+            let biased = _mm256_add_epi32(_mm256_cvtps_epi32(self.0), _mm256_set1_epi32(127));
+            F32x8(_mm256_castsi256_ps(_mm256_slli_epi32::<23>(biased)))
+        })
+    }
+    #[inline(always)]
+    fn frexp(self) -> (Self, Self) {
+        avx!({
+            let bits = _mm256_castps_si256(self.0);
+            let biased = _mm256_and_si256(_mm256_srli_epi32::<23>(bits), _mm256_set1_epi32(0xff));
+            let e = _mm256_cvtepi32_ps(_mm256_sub_epi32(biased, _mm256_set1_epi32(127)));
+            let s = _mm256_or_si256(
+                _mm256_and_si256(bits, _mm256_set1_epi32(0x007f_ffff)),
+                _mm256_set1_epi32(0x3f80_0000),
+            );
+            (F32x8(e), F32x8(_mm256_castsi256_ps(s)))
+        })
+    }
+}
+
+impl WideLanes for F64x8 {
+    type Mask = M64x8;
+    type Narrow = F32x8;
+
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        avx!(F64x8([_mm256_set1_pd(x); 2]))
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        let ([a0, a1], [b0, b1]) = (self.0, other.0);
+        avx!(F64x8([_mm256_min_pd(a0, b0), _mm256_min_pd(a1, b1)]))
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        let ([a0, a1], [b0, b1]) = (self.0, other.0);
+        avx!(F64x8([_mm256_max_pd(a0, b0), _mm256_max_pd(a1, b1)]))
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> M64x8 {
+        let ([a0, a1], [b0, b1]) = (self.0, other.0);
+        avx!(M64x8([
+            _mm256_cmp_pd::<_CMP_LT_OQ>(a0, b0),
+            _mm256_cmp_pd::<_CMP_LT_OQ>(a1, b1),
+        ]))
+    }
+    #[inline(always)]
+    fn select(mask: M64x8, a: Self, b: Self) -> Self {
+        let ([m0, m1], [a0, a1], [b0, b1]) = (mask.0, a.0, b.0);
+        avx!(F64x8([
+            _mm256_blendv_pd(b0, a0, m0),
+            _mm256_blendv_pd(b1, a1, m1)
+        ]))
+    }
+    #[inline(always)]
+    fn narrow(self) -> F32x8 {
+        let [a0, a1] = self.0;
+        avx!(F32x8(_mm256_set_m128(
+            _mm256_cvtpd_ps(a1),
+            _mm256_cvtpd_ps(a0)
+        )))
+    }
+    #[inline(always)]
+    fn recip_sqrt_estimate(self) -> Self {
+        let [a0, a1] = self.0;
+        avx!({
+            let magic = _mm256_set1_epi64x(RECIP_SQRT_MAGIC as i64);
+            let (b0, b1) = (_mm256_castpd_si256(a0), _mm256_castpd_si256(a1));
+            F64x8([
+                _mm256_castsi256_pd(_mm256_sub_epi64(magic, _mm256_srli_epi64::<1>(b0))),
+                _mm256_castsi256_pd(_mm256_sub_epi64(magic, _mm256_srli_epi64::<1>(b1))),
+            ])
+        })
+    }
+}
+
+impl Memory for F32x8 {
+    const LANES: usize = 8;
+
+    #[inline(always)]
+    fn load(src: &[f32]) -> Self {
+        let src = &src[..8];
+        F32x8(avx!(_mm256_loadu_ps(src.as_ptr())))
+    }
+    #[inline(always)]
+    fn store(self, dst: &mut [f32]) {
+        let dst = &mut dst[..8];
+        avx!(_mm256_storeu_ps(dst.as_mut_ptr(), self.0));
+    }
+    #[inline(always)]
+    fn load_aos(src: &[Vec3]) -> V3<Self> {
+        let src = &src[..8];
+        let [x, y, z] = avx!(load_aos8(src.as_ptr().cast()));
+        V3::new(F32x8(x), F32x8(y), F32x8(z))
+    }
+    #[inline(always)]
+    fn store_aos(value: V3<Self>, dst: &mut [Vec3]) {
+        let dst = &mut dst[..8];
+        avx!(store_aos8([value.x.0, value.y.0, value.z.0], dst.as_mut_ptr().cast()));
+    }
+    #[inline(always)]
+    fn bits(mask: M32x8) -> u32 {
+        avx!(_mm256_movemask_ps(mask.0)) as u32
+    }
+}
+
+/// `x`, `y` and `z` of the 8 three-float vectors at `p`, with six 128-bit loads and five
+/// shuffles (Intel, "3D Vector Normalization Using 256-Bit Intel AVX", 2011): the loads put
+/// `[x0 y0 z0 x1 | x4 y4 z4 x5]`, `[y1 z1 x2 y2 | y5 z5 x6 y6]`, `[z2 x3 y3 z3 | z6 x7 y7 z7]` in
+/// three registers, and each 128-bit half is then transposed alike.
+///
+/// # Safety
+/// AVX is supported; `p` points to 24 readable floats.
+#[inline(always)]
+pub(crate) unsafe fn load_aos8(p: *const f32) -> [__m256; 3] {
+    unsafe {
+        let m03 = _mm256_set_m128(_mm_loadu_ps(p.add(12)), _mm_loadu_ps(p));
+        let m14 = _mm256_set_m128(_mm_loadu_ps(p.add(16)), _mm_loadu_ps(p.add(4)));
+        let m25 = _mm256_set_m128(_mm_loadu_ps(p.add(20)), _mm_loadu_ps(p.add(8)));
+        // [x2 y2 x3 y3] and [y0 z0 y1 z1] in each half.
+        let xy = _mm256_shuffle_ps::<0b10_01_11_10>(m14, m25);
+        let yz = _mm256_shuffle_ps::<0b01_00_10_01>(m03, m14);
+        [
+            _mm256_shuffle_ps::<0b10_00_11_00>(m03, xy),
+            _mm256_shuffle_ps::<0b11_01_10_00>(yz, xy),
+            _mm256_shuffle_ps::<0b11_00_11_01>(yz, m25),
+        ]
+    }
+}
+
+/// The inverse of [`load_aos8`]: writes 8 three-float vectors to `p`.
+///
+/// # Safety
+/// AVX is supported; `p` points to 24 writable floats.
+#[inline(always)]
+pub(crate) unsafe fn store_aos8([x, y, z]: [__m256; 3], p: *mut f32) {
+    unsafe {
+        // [x0 x2 y0 y2], [y1 y3 z1 z3], [z0 z2 x1 x3] in each half.
+        let xy = _mm256_shuffle_ps::<0b10_00_10_00>(x, y);
+        let yz = _mm256_shuffle_ps::<0b11_01_11_01>(y, z);
+        let zx = _mm256_shuffle_ps::<0b11_01_10_00>(z, x);
+        let m03 = _mm256_shuffle_ps::<0b10_00_10_00>(xy, zx);
+        let m14 = _mm256_shuffle_ps::<0b11_01_10_00>(yz, xy);
+        let m25 = _mm256_shuffle_ps::<0b11_01_11_01>(zx, yz);
+        _mm_storeu_ps(p, _mm256_castps256_ps128(m03));
+        _mm_storeu_ps(p.add(4), _mm256_castps256_ps128(m14));
+        _mm_storeu_ps(p.add(8), _mm256_castps256_ps128(m25));
+        _mm_storeu_ps(p.add(12), _mm256_extractf128_ps::<1>(m03));
+        _mm_storeu_ps(p.add(16), _mm256_extractf128_ps::<1>(m14));
+        _mm_storeu_ps(p.add(20), _mm256_extractf128_ps::<1>(m25));
+    }
+}

@@ -1,0 +1,288 @@
+//! The number types the model is written over: `f32` itself, and vectors of `f32` lanes for the
+//! batch kernels, each with an `f64` companion for the geometry.
+//!
+//! Every formula of [`crate::model`] is a generic function of a [`Lanes`] type, written once:
+//! the per-call functions run it on `f32` ([`scalar`]), the batch kernels on 8 lanes of AVX2
+//! ([`avx2`]) or 16 of AVX-512 ([`avx512`]). A lane type supplies only IEEE operations (`+ − × ÷`,
+//! `√`, fused multiply–add, comparisons, selects) and exponent-bit manipulations; no estimate
+//! instructions, whose results differ between instruction sets. So the AVX2 and AVX-512 kernels
+//! compute the same sequence of correctly rounded operations and agree bit for bit; `f32` uses
+//! `a·b + c` for [`Lanes::mul_add`] (a fused multiply–add in software would be slow), and agrees
+//! with them to the last bits only.
+//!
+//! The data-dependent branches of a scalar formula become selects: both sides are computed on
+//! every lane and the mask picks one. A lane's value never depends on another lane's.
+//!
+//! # Safety of the vector types
+//! [`avx2::F32x8`] and [`avx512::F32x16`] call intrinsics of their instruction sets in safe
+//! methods. Their values are created only inside the kernels of [`crate::batch::kernel`], which
+//! run only after the CPU was found to support the instruction set; the types are not exported.
+
+pub mod scalar;
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx2;
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx512;
+
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// Operations of a mask: one boolean per lane.
+pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {}
+
+impl<M: Copy + BitAnd<Output = M> + BitOr<Output = M> + Not<Output = M>> Mask for M {}
+
+/// `f32` lanes: the arithmetic of the model.
+pub trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f32, Output = Self>
+    + Sub<f32, Output = Self>
+    + Mul<f32, Output = Self>
+{
+    /// One boolean per lane.
+    type Mask: Mask;
+    /// The `f64` lanes of the same count.
+    type Wide: WideLanes<Narrow = Self>;
+    /// Every lane `x`.
+    fn splat(x: f32) -> Self;
+    /// `√x`, correctly rounded.
+    #[must_use]
+    fn sqrt(self) -> Self;
+    /// The smaller of `self` and `other`; `other` when `self` is NaN.
+    #[must_use]
+    fn min(self, other: Self) -> Self;
+    /// The larger of `self` and `other`; `other` when `self` is NaN.
+    #[must_use]
+    fn max(self, other: Self) -> Self;
+    /// `self·a + b`: fused (one rounding) on the vector types, `a·b + c` on `f32`.
+    #[must_use]
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// `|x|`.
+    #[must_use]
+    fn abs(self) -> Self;
+    /// `self < other` (false for NaN).
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self <= other`.
+    fn le(self, other: Self) -> Self::Mask;
+    /// `self == other`.
+    fn eq(self, other: Self) -> Self::Mask;
+    /// `a` where `mask`, else `b`.
+    #[must_use]
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// The lanes in `f64`, exactly.
+    #[must_use]
+    fn widen(self) -> Self::Wide;
+    /// `2^n` for integral `n` in `[−126, 127]`, from the exponent bits.
+    #[must_use]
+    fn exp2i(self) -> Self;
+    /// `(e, s)` with `x = 2^e·s`, `s` in `[1, 2)`, for normal `x > 0`, from the exponent bits.
+    #[must_use]
+    fn frexp(self) -> (Self, Self);
+
+    /// `1/x`.
+    #[inline(always)]
+    #[must_use]
+    fn recip(self) -> Self {
+        Self::splat(1.0) / self
+    }
+
+    /// `x` limited to `[lo, hi]`.
+    #[inline(always)]
+    #[must_use]
+    fn clamp(self, lo: f32, hi: f32) -> Self {
+        self.max(Self::splat(lo)).min(Self::splat(hi))
+    }
+
+    /// `self > other`.
+    #[inline(always)]
+    fn gt(self, other: Self) -> Self::Mask {
+        other.lt(self)
+    }
+
+    /// `self >= other`.
+    #[inline(always)]
+    fn ge(self, other: Self) -> Self::Mask {
+        other.le(self)
+    }
+}
+
+/// `f64` lanes: the geometry's arithmetic, paired with the `f32` lanes [`WideLanes::Narrow`].
+pub trait WideLanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+{
+    /// One boolean per lane.
+    type Mask: Mask;
+    /// The `f32` lanes of the same count.
+    type Narrow: Lanes<Wide = Self>;
+    /// Every lane `x`.
+    fn splat(x: f64) -> Self;
+    /// The smaller of `self` and `other`; `other` when `self` is NaN.
+    #[must_use]
+    fn min(self, other: Self) -> Self;
+    /// The larger of `self` and `other`; `other` when `self` is NaN.
+    #[must_use]
+    fn max(self, other: Self) -> Self;
+    /// `self < other` (false for NaN).
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `a` where `mask`, else `b`.
+    #[must_use]
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// The lanes rounded to `f32`.
+    #[must_use]
+    fn narrow(self) -> Self::Narrow;
+    /// The first estimate of `1/√x` from the exponent bits, `x·r² − 1` within 0.07 for every
+    /// normal `x > 0` (any bits for other `x`).
+    #[must_use]
+    fn recip_sqrt_estimate(self) -> Self;
+
+    /// `x` limited to `[lo, hi]`.
+    #[inline(always)]
+    #[must_use]
+    fn clamp(self, lo: f64, hi: f64) -> Self {
+        self.max(Self::splat(lo)).min(Self::splat(hi))
+    }
+}
+
+/// Moving lanes between memory and registers, for the batch kernels.
+pub trait Memory: Lanes {
+    /// The number of lanes.
+    const LANES: usize;
+    /// The first [`Memory::LANES`] numbers of `src`.
+    ///
+    /// # Panics
+    /// If `src` is shorter.
+    fn load(src: &[f32]) -> Self;
+    /// Writes the lanes to the first [`Memory::LANES`] numbers of `dst`.
+    ///
+    /// # Panics
+    /// If `dst` is shorter.
+    fn store(self, dst: &mut [f32]);
+    /// The first [`Memory::LANES`] vectors of `src`, one per lane.
+    ///
+    /// # Panics
+    /// If `src` is shorter.
+    fn load_aos(src: &[glam::Vec3]) -> V3<Self>;
+    /// Writes one vector per lane to the first [`Memory::LANES`] entries of `dst`.
+    ///
+    /// # Panics
+    /// If `dst` is shorter.
+    fn store_aos(value: V3<Self>, dst: &mut [glam::Vec3]);
+    /// Bit `k` set when lane `k` of `mask` is true.
+    fn bits(mask: Self::Mask) -> u32;
+}
+
+/// Three lanes: a vector (`x, y, z`) or a colour (`r, g, b` in `x, y, z`) per lane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V3<R> {
+    /// x, or red.
+    pub x: R,
+    /// y, or green.
+    pub y: R,
+    /// z, or blue.
+    pub z: R,
+}
+
+impl<R: Copy> V3<R> {
+    /// `(x, y, z)`.
+    #[inline(always)]
+    pub const fn new(x: R, y: R, z: R) -> Self {
+        Self { x, y, z }
+    }
+
+    /// `(x, x, x)`.
+    #[inline(always)]
+    pub const fn splat(x: R) -> Self {
+        Self { x, y: x, z: x }
+    }
+}
+
+// Written out per component rather than through closures: a closure cannot be marked
+// `#[inline(always)]` on stable Rust, and one left as a call in a kernel passes its vectors
+// through memory.
+impl<R: Lanes> V3<R> {
+    /// `w` in every lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn splat_vec3(w: glam::Vec3) -> Self {
+        Self::new(R::splat(w.x), R::splat(w.y), R::splat(w.z))
+    }
+
+    /// Each component times `s`.
+    #[inline(always)]
+    #[must_use]
+    pub fn scale(self, s: R) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+
+    /// Component by component product.
+    #[inline(always)]
+    #[must_use]
+    pub fn mul(self, o: Self) -> Self {
+        Self::new(self.x * o.x, self.y * o.y, self.z * o.z)
+    }
+
+    /// Component by component sum.
+    #[inline(always)]
+    #[must_use]
+    pub fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+
+    /// Each component limited to at most `hi` ([`Lanes::min`]).
+    #[inline(always)]
+    #[must_use]
+    pub fn min(self, hi: R) -> Self {
+        Self::new(self.x.min(hi), self.y.min(hi), self.z.min(hi))
+    }
+
+    /// Each component of `a` where `mask`, else of `b`.
+    #[inline(always)]
+    #[must_use]
+    pub fn select(mask: R::Mask, a: Self, b: Self) -> Self {
+        Self::new(
+            R::select(mask, a.x, b.x),
+            R::select(mask, a.y, b.y),
+            R::select(mask, a.z, b.z),
+        )
+    }
+}
+
+impl V3<f32> {
+    /// The `glam` vector.
+    #[inline(always)]
+    #[must_use]
+    pub fn to_vec3(self) -> glam::Vec3 {
+        glam::Vec3::new(self.x, self.y, self.z)
+    }
+}
+
+impl From<glam::Vec3> for V3<f32> {
+    #[inline(always)]
+    fn from(w: glam::Vec3) -> Self {
+        Self::new(w.x, w.y, w.z)
+    }
+}
+
+/// `c₀ + x(c₁ + x(c₂ + …))` for the coefficients `c` (`c₀` first), by Horner's rule with
+/// [`Lanes::mul_add`].
+#[inline(always)]
+#[must_use]
+pub fn polynomial<R: Lanes, const N: usize>(x: R, c: [f32; N]) -> R {
+    let mut acc = R::splat(c[N - 1]);
+    for &coefficient in c[..N - 1].iter().rev() {
+        acc = acc.mul_add(x, R::splat(coefficient));
+    }
+    acc
+}
