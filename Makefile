@@ -103,10 +103,13 @@ demo: build embree
 	target/c_examples/embree_demo $(DEMO_ARGS)
 	@echo "make demo: the picture is out/demo.png"
 
+# The fast-math peer is compiled on its own, as its author would; the rest as the examples are.
 bench: build
 	mkdir -p target/c_examples
+	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O3 -march=native -ffast-math \
+	    -c c_examples/bench_peer.c -o target/c_examples/bench_peer.o
 	$(CC) -std=c99 -Wall -Wextra -Wpedantic -Werror -O2 -Iinclude -Ic_examples/common \
-	    c_examples/bench.c c_examples/common/check.c \
+	    c_examples/bench.c c_examples/common/check.c target/c_examples/bench_peer.o \
 	    target/release/libcook_torrance.a $(STATIC_LIBS) -o target/c_examples/bench
 	target/c_examples/bench target/bench.json
 

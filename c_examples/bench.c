@@ -4,7 +4,14 @@
  * thread (and 4096 on two threads, each with its own batch), takes the median of at least 5
  * repetitions after a warm-up, and prints M evaluations/s with the ratio to a plain scalar C
  * implementation of the lecture's formulas compiled into this program. The 4M lines also give
- * GB/s, next to a memcpy bandwidth measured in the same run. The results are written as JSON.
+ * GB/s, next to a memcpy bandwidth measured in the same run.
+ *
+ * Then it races the library against two peers on three input sets (4096 elements, one
+ * thread): the plain C above and a branch-free SoA loop of the default material compiled with
+ * `gcc -O3 -march=native -ffast-math` (bench_peer.c), on uniform hemisphere directions,
+ * directions near the normal (cos θ >= 0.9, where the fast-math loop is fastest) and random
+ * frames (normal, light and view uniform on the sphere: three quarters of the elements do not
+ * reflect). The results are written as JSON.
  *
  * Build and run:  make bench   (writes target/bench.json; `bench FILE quick` times only the
  *                               4096-element, one-thread lines)
@@ -18,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench_peer.h"
 #include "check.h"
 #include "cook_torrance.h"
 #include "rng.h"
@@ -85,10 +93,24 @@ typedef struct {
 static rng inputs = {0x9E3779B97F4A7C15ULL};
 static float uniform(void) { return rng_float(&inputs); }
 
-static cook_torrance_vec3 hemisphere(void) {
-    float z = 0.05f + 0.95f * uniform(), phi = 2.0f * CT_PI * uniform(), r = sqrtf(1.0f - z * z);
+/* A direction with z uniform in [z0, 1]: the upper hemisphere above z0. */
+static cook_torrance_vec3 above(float z0) {
+    float z = z0 + (1.0f - z0) * uniform(), phi = 2.0f * CT_PI * uniform(), r = sqrtf(1.0f - z * z);
     cook_torrance_vec3 w = {r * cosf(phi), r * sinf(phi), z};
     return w;
+}
+
+/* The input sets: n = z with l, v on the hemisphere (cos θ >= 0.05) or near the normal
+   (cos θ >= 0.9); or random frames, n, l and v uniform on the sphere. */
+typedef enum { HEMISPHERE, NEAR_NORMAL, RANDOM_FRAMES, INPUT_SETS } input_set;
+static const char *const input_names[] = {"hemisphere", "near normal", "random frames"};
+
+static cook_torrance_vec3 direction(input_set set) {
+    switch (set) {
+    case NEAR_NORMAL: return above(0.9f);
+    case RANDOM_FRAMES: return above(-1.0f);
+    default: return above(0.05f);
+    }
 }
 
 static void *checked_malloc(size_t bytes) {
@@ -97,7 +119,7 @@ static void *checked_malloc(size_t bytes) {
     return p;
 }
 
-static batch make_batch(size_t count) {
+static batch make_batch(size_t count, input_set set) {
     batch b;
     b.n = checked_malloc(count * sizeof *b.n); b.l = checked_malloc(count * sizeof *b.l);
     b.v = checked_malloc(count * sizeof *b.v); b.out = checked_malloc(count * sizeof *b.out);
@@ -109,8 +131,9 @@ static batch make_batch(size_t count) {
     b.samples = checked_malloc(count * sizeof *b.samples);
     for (size_t i = 0; i < 3 * count; ++i) b.u[i] = uniform();
     for (size_t i = 0; i < count; ++i) {
-        cook_torrance_vec3 n = {0.0f, 0.0f, 1.0f};
-        b.n[i] = n; b.l[i] = hemisphere(); b.v[i] = hemisphere();
+        cook_torrance_vec3 z = {0.0f, 0.0f, 1.0f};
+        cook_torrance_vec3 n = set == RANDOM_FRAMES ? above(-1.0f) : z;
+        b.n[i] = n; b.l[i] = direction(set); b.v[i] = direction(set);
         b.nx[i] = n.x; b.ny[i] = n.y; b.nz[i] = n.z;
         b.lx[i] = b.l[i].x; b.ly[i] = b.l[i].y; b.lz[i] = b.l[i].z;
         b.vx[i] = b.v[i].x; b.vy[i] = b.v[i].y; b.vz[i] = b.v[i].z;
@@ -134,10 +157,10 @@ static void free_batch(batch *b) {
 
 /* ---- What is timed. -------------------------------------------------------------------- */
 
-typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, UNIFORM_MIX, PLAIN_C, SAMPLE_CALL, SAMPLE_BATCH } entry;
+typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, UNIFORM_MIX, PLAIN_C, FAST_MATH_C, SAMPLE_CALL, SAMPLE_BATCH } entry;
 static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids",
                                           "indexed, sorted ids", "AoS, 1 batch per id", "plain C",
-                                          "per-call sample", "sample batch"};
+                                          "fast-math C (SoA)", "per-call sample", "sample batch"};
 
 typedef struct {
     const cook_torrance_material *m;
@@ -180,6 +203,14 @@ static void run_once(const job *j) {
     case PLAIN_C:
         for (size_t i = 0; i < j->count; ++i) b->out[i] = plain_eval(j->m, b->n[i], b->l[i], b->v[i]);
         break;
+    case FAST_MATH_C: {
+        const cook_torrance_material *m = j->m;
+        bench_peer_material p = {m->roughness, m->eta.r, {m->diffuse.r, m->diffuse.g, m->diffuse.b},
+                                 {m->specular.r, m->specular.g, m->specular.b}};
+        bench_peer_eval_soa(&p, b->nx, b->ny, b->nz, b->lx, b->ly, b->lz, b->vx, b->vy, b->vz, b->r, b->g, b->b,
+                            j->count);
+        break;
+    }
     }
     if (s != COOK_TORRANCE_STATUS_OK) die(entry_names[j->e], s);
 }
@@ -290,7 +321,7 @@ int main(int argc, char **argv) {
 
     char cpu[256];
     cpu_model(cpu, sizeof cpu);
-    batch big = make_batch(BIG), second = make_batch(BIG);
+    batch big = make_batch(BIG, HEMISPHERE), second = make_batch(BIG, HEMISPHERE);
     batch pair[2] = {big, second};
     double bandwidth = memcpy_bandwidth((size_t)BIG * 48);
     printf("cook_torrance %s, ISA %s, CPU %s\n", cook_torrance_version_string(), cook_torrance_isa_name(), cpu);
@@ -340,6 +371,47 @@ int main(int argc, char **argv) {
             }
             printf("%-34s %-20s %9zu %7d %11.1f %7.1fx\n", name, "plain C (lecture)", sizes[si], 1, base * 1e-6, 1.0);
         }
+    }
+    /* The race on three input sets: the library against both peers, 4096 elements, one thread. */
+    {
+        struct { const char *name; const cook_torrance_material *m; entry e; } racers[] = {
+            {"default", &def, AOS}, {"default", &def, SOA}, {"default", &def, PLAIN_C},
+            {"default", &def, FAST_MATH_C}, {"gold", &gold, AOS}, {"gold", &gold, SOA},
+            {"GGX + Smith + Schlick", &ggx, AOS}, {"GGX + Smith + Schlick", &ggx, SOA}};
+        enum { RACERS = sizeof racers / sizeof racers[0] };
+        double rates[INPUT_SETS][RACERS];
+        printf("\n%-22s %-20s", "4096 elements, 1 thread", "M evals/s on");
+        for (int set = 0; set < INPUT_SETS; ++set) printf(" %15s", input_names[set]);
+        printf("\n");
+        for (int set = 0; set < INPUT_SETS; ++set) {
+            batch inputs[2] = {make_batch(4096, (input_set)set), make_batch(4096, (input_set)set)};
+            for (int k = 0; k < RACERS; ++k) {
+                job j = {racers[k].m, mixed, racers[k].e, &inputs[0], 4096};
+                rates[set][k] = measure(&j, inputs, 1);
+                fprintf(json, ",\n    {\"material\": \"%s\", \"entry\": \"%s\", \"inputs\": \"%s\", "
+                              "\"elements\": 4096, \"threads\": 1, \"mevals_per_s\": %.3f}",
+                        racers[k].name, entry_names[racers[k].e], input_names[set], rates[set][k] * 1e-6);
+            }
+            free_batch(&inputs[0]);
+            free_batch(&inputs[1]);
+        }
+        for (int k = 0; k < RACERS; ++k) {
+            printf("%-22s %-20s", racers[k].name, entry_names[racers[k].e]);
+            for (int set = 0; set < INPUT_SETS; ++set) printf(" %15.1f", rates[set][k] * 1e-6);
+            printf("\n");
+        }
+        /* Our default-material batches over each peer, and each material's rate on random frames
+           over its rate on the hemisphere. */
+        for (int k = 0; k < 2; ++k)
+            for (int peer = 2; peer <= 3; ++peer) {
+                printf("%-22s %-20s", "ratio", entry_names[racers[k].e]);
+                for (int set = 0; set < INPUT_SETS; ++set) printf(" %14.2fx", rates[set][k] / rates[set][peer]);
+                printf("  over %s\n", entry_names[racers[peer].e]);
+            }
+        for (int k = 0; k < RACERS; ++k)
+            if (racers[k].e == AOS || racers[k].e == SOA)
+                printf("%-22s %-20s random frames / hemisphere %.2fx\n", racers[k].name, entry_names[racers[k].e],
+                       rates[RANDOM_FRAMES][k] / rates[HEMISPHERE][k]);
     }
     /* Sampling throughput: Beckmann and GGX with Smith masking (visible normals). */
     {

@@ -1,12 +1,13 @@
 //! The whole input domain, by property test: vector lengths from subnormal to 2^120 (each
 //! vector its own), cosines down to 1e-8, roughness from 1e-4 to 1e4, configurations near the
 //! mirror direction, every combination of form, distribution, masking, Fresnel term, two-sided
-//! flag and second lobe. `eval` and `pdf` are finite, non-negative and within the accuracy
+//! flag and second lobe. `eval` (per call and through every batch kernel) and `pdf` are finite, non-negative and within the accuracy
 //! bound of the reference (whose geometry is double-double) at the exact f32 inputs; a sample
 //! is a unit vector whose `pdf` is `pdf(l)` and whose weight is the reference's `eval/pdf`.
 
 mod support;
 
+use cook_torrance::batch::kernel::{self, Directions, Isa, Values};
 use cook_torrance::model::{self, Distribution, Flags, Form, Fresnel, Masking, Material};
 use glam::Vec3;
 use proptest::prelude::*;
@@ -76,14 +77,6 @@ fn unit(a: f64, b: f64) -> V {
     [s * phi.cos(), s * phi.sin(), z]
 }
 
-fn cross(a: V, b: V) -> V {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 /// The direction at cosine `c` from `n`, azimuth `phi` in a frame about `n`.
 fn at_cosine(n: V, c: f64, phi: f64) -> V {
     let t = if n[0].abs() < 0.6 {
@@ -91,8 +84,8 @@ fn at_cosine(n: V, c: f64, phi: f64) -> V {
     } else {
         [0.0, 1.0, 0.0]
     };
-    let x = r::normalize(cross(t, n));
-    let y = cross(n, x);
+    let x = r::normalize(r::cross(t, n));
+    let y = r::cross(n, x);
     let s = (1.0 - c * c).max(0.0).sqrt();
     r::add(
         r::add(r::scale(x, s * phi.cos()), r::scale(y, s * phi.sin())),
@@ -140,7 +133,7 @@ fn configuration(roughness: f32) -> impl Strategy<Value = Configuration> {
                 let l = if ld.2 {
                     // Near the mirror direction of v, tilted by up to 3 roughnesses.
                     let mirror = r::add(r::scale(n, 2.0 * r::dot(n, v)), r::scale(v, -1.0));
-                    let x = r::normalize(cross(n, mirror));
+                    let x = r::normalize(r::cross(n, mirror));
                     let tilt = f64::from(roughness.min(1.0));
                     r::normalize(r::add(
                         mirror,
@@ -188,6 +181,28 @@ fn check(value: f64, reference: f64, peak: f64, tolerance: f64) -> Result<(), St
     }
 }
 
+/// The value of `(n, l, v)` from each batch kernel this CPU supports, as the one element of a
+/// batch (a vector's first lane, the others padding) and as the last element of a batch whose
+/// other elements differ.
+fn kernel_values(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec<(&'static str, Vec3)> {
+    let mut out = Vec::new();
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        let kernel = kernel::select(isa, m);
+        let mut one = [Vec3::ZERO];
+        let directions = Directions::Aos { n: &[n], l: &[l], v: &[v] };
+        // SAFETY: the path is supported and the lengths agree.
+        unsafe { kernel(m, directions, Values::Aos(&mut one)) };
+        out.push((isa.name(), one[0]));
+        let (ns, ls, vs) = ([Vec3::Z, Vec3::X, n], [Vec3::Z, Vec3::Y, l], [Vec3::Z, Vec3::Z, v]);
+        let mut three = [Vec3::ZERO; 3];
+        let directions = Directions::Aos { n: &ns, l: &ls, v: &vs };
+        // SAFETY: as above.
+        unsafe { kernel(m, directions, Values::Aos(&mut three)) };
+        out.push((isa.name(), three[2]));
+    }
+    out
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
 
@@ -200,10 +215,16 @@ proptest! {
         RUN.fetch_add(1, Ordering::Relaxed);
         REFLECTING.fetch_add(usize::from(got.max_element() > 0.0), Ordering::Relaxed);
         let want = r::eval(&m, n, l, v).total();
-        for ch in 0..3 {
-            let peak = peak(|mirror| r::eval(&m, n, mirror, v).total()[ch], n, v, want[ch]);
-            check(f64::from(got[ch]), want[ch], peak, EVAL_TOLERANCE)
-                .map_err(|e| TestCaseError::fail(format!("eval[{ch}]: {e}")))?;
+        let peaks: Vec<f64> = (0..3)
+            .map(|ch| peak(|mirror| r::eval(&m, n, mirror, v).total()[ch], n, v, want[ch]))
+            .collect();
+        // The per-call function and every batch kernel this CPU runs.
+        for (path, got) in std::iter::once(("eval", got)).chain(kernel_values(&m, c.n, c.l, c.v)) {
+            prop_assert!(got.is_finite() && got.min_element() >= 0.0, "{path}: {got}");
+            for ch in 0..3 {
+                check(f64::from(got[ch]), want[ch], peaks[ch], EVAL_TOLERANCE)
+                    .map_err(|e| TestCaseError::fail(format!("{path}[{ch}]: {e}")))?;
+            }
         }
         // pdf.
         let p = model::pdf(&m, c.n, c.l, c.v);

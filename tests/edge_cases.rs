@@ -316,8 +316,8 @@ fn grazing_mirror_configurations_keep_their_peak() {
     for _ in 0..6 {
         let z = rng.unit_vector();
         let a = r::normalize(r::add(rng.unit_vector(), r::scale(z, 0.0)));
-        let x = r::normalize(cross64(a, z));
-        rotations.push([x, cross64(z, x), z]);
+        let x = r::normalize(r::cross(a, z));
+        rotations.push([x, r::cross(z, x), z]);
     }
     let mut checked = 0;
     for distribution in [Distribution::Beckmann, Distribution::Ggx] {
@@ -371,14 +371,6 @@ fn grazing_mirror_configurations_keep_their_peak() {
     }
     assert!(checked > 600, "{checked}");
     eprintln!("grazing mirrors: {checked} configurations, largest relative error {worst:.2e}");
-}
-
-fn cross64(a: V, b: V) -> V {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 /// The lobe a sample reports always had a positive probability of being chosen, for every

@@ -1,8 +1,11 @@
-//! The vectorized kernels: every instruction-set path this CPU supports gives, bit for bit,
-//! what the scalar model gives, for every form × distribution × masking × Fresnel (grey and
-//! coloured indices), in both layouts, with the tails of lengths that are not a multiple of any
-//! vector width; and the branch-free `exp`/`ln`/`ln_1p` that make vectorization possible are
-//! accurate.
+//! The batch kernels, on every instruction-set path this CPU supports, for every form ×
+//! distribution × masking × Fresnel (grey and coloured indices): within the accuracy bound of
+//! the f64 reference (random, near-mirror and grazing configurations); the three layouts
+//! (arrays of structures, structures of arrays, gathered) bit for bit alike, with the tails of
+//! lengths that are not a multiple of any vector width; the portable path bit for bit the
+//! scalar model, and the AVX2 and AVX-512 paths bit for bit each other where both run; invalid
+//! elements counted and zeroed; independent of the caller's floating-point environment; and
+//! the branch-free `exp`/`ln`/`ln_1p` accurate.
 
 mod support;
 
@@ -11,6 +14,7 @@ use cook_torrance::model::math::{EXP_FLUSH, exp, ln, ln_1p};
 use cook_torrance::model::{self, Flags, Material};
 use glam::Vec3;
 use support::reference as r;
+use support::cases::{Case, random_material};
 use support::rng::Rng;
 use support::soa::{slices, slices_mut, split_vec3};
 
@@ -46,65 +50,178 @@ fn materials() -> Vec<Material> {
         .collect()
 }
 
-#[test]
-fn every_supported_path_equals_the_scalar_model_bit_for_bit() {
-    let mut rng = Rng::new(42);
-    let count = 1000 + 37; // a tail for every vector width
+/// Directions at random scales, with invalid elements among them (at [`INVALID`]).
+fn directions(rng: &mut Rng, count: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec3>) {
     let dir = |rng: &mut Rng| r::to_f32(r::scale(rng.unit_vector(), rng.log_range(0.1, 10.0)));
-    let mut n: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
-    let mut l: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
-    let v: Vec<Vec3> = (0..count).map(|_| dir(&mut rng)).collect();
-    // Invalid elements among them.
+    let mut n: Vec<Vec3> = (0..count).map(|_| dir(rng)).collect();
+    let mut l: Vec<Vec3> = (0..count).map(|_| dir(rng)).collect();
+    let v: Vec<Vec3> = (0..count).map(|_| dir(rng)).collect();
     n[5] = Vec3::ZERO;
     n[700] = Vec3::new(f32::NAN, 0.0, 1.0);
     // A NaN with its sign bit set, and an infinity.
     l[301] = Vec3::new(-f32::NAN, 0.0, 1.0);
     l[302] = Vec3::new(0.0, f32::NEG_INFINITY, 1.0);
-    let supported: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.is_supported()).collect();
-    eprintln!(
-        "paths tested: {:?} (active: {})",
-        supported,
-        kernel::active().name()
-    );
+    (n, l, v)
+}
+
+/// The invalid elements of [`directions`].
+const INVALID: [usize; 4] = [5, 301, 302, 700];
+
+/// `kernel` of `isa` over `n`, `l`, `v` in the three layouts (arrays of structures, structures
+/// of arrays, gathered in reverse order and scattered back); asserts that the three agree bit
+/// for bit and count the same invalid elements, and returns the values and that count.
+fn run_layouts(isa: Isa, m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3]) -> (Vec<Vec3>, usize) {
+    let len = n.len();
+    let k = kernel::select(isa, m);
+    let mut out = vec![Vec3::splat(-1.0); len];
+    // SAFETY (the three calls): the path is supported and the lengths agree.
+    let invalid = unsafe { k(m, Directions::Aos { n, l, v }, Values::Aos(&mut out)) };
+    let (sn, sl, sv) = (split_vec3(n), split_vec3(l), split_vec3(v));
+    let mut rgb = split_vec3(&vec![Vec3::splat(-1.0); len]);
+    let soa = Directions::Soa {
+        n: slices(&sn),
+        l: slices(&sl),
+        v: slices(&sv),
+    };
+    let soa_invalid = unsafe { k(m, soa, Values::Soa(slices_mut(&mut rgb))) };
+    let index: Vec<u16> = (0..len as u16).rev().collect();
+    let mut scattered = vec![Vec3::splat(-1.0); len];
+    let gather = Directions::Gather { n, l, v, index: &index };
+    let scatter = Values::Scatter { out: &mut scattered, index: &index };
+    let gather_invalid = unsafe { k(m, gather, scatter) };
+    assert_eq!((soa_invalid, gather_invalid), (invalid, invalid), "{isa:?}");
+    for i in 0..len {
+        let bits = out[i].to_array().map(f32::to_bits);
+        let soa = [rgb[0][i], rgb[1][i], rgb[2][i]].map(f32::to_bits);
+        assert_eq!(soa, bits, "SoA, {isa:?} {m:?} element {i}");
+        assert_eq!(scattered[i].to_array().map(f32::to_bits), bits, "gathered, {isa:?} element {i}");
+    }
+    (out, invalid)
+}
+
+#[test]
+fn the_portable_path_equals_the_scalar_model_bit_for_bit() {
+    let mut rng = Rng::new(42);
+    let count = 1000 + 37;
+    let (n, l, v) = directions(&mut rng, count);
     for m in materials() {
-        let want: Vec<Vec3> = (0..count)
-            .map(|i| {
-                if [5, 301, 302, 700].contains(&i) {
+        for len in [count, 1, 7, 17, 33] {
+            let (out, invalid) = run_layouts(Isa::Portable, &m, &n[..len], &l[..len], &v[..len]);
+            assert_eq!(invalid, INVALID.iter().filter(|&&i| i < len).count());
+            for i in 0..len {
+                let want = if INVALID.contains(&i) {
                     Vec3::ZERO
                 } else {
                     model::eval(&m, n[i], l[i], v[i])
-                }
-            })
-            .collect();
-        for &isa in &supported {
-            for len in [count, 1, 7, 17, 33] {
-                let k = kernel::select(isa, &m);
-                let (n, l, v) = (&n[..len], &l[..len], &v[..len]);
-                let mut out = vec![Vec3::splat(-1.0); len];
-                let aos = Directions::Aos { n, l, v };
-                let invalid = unsafe { k(&m, aos, Values::Aos(&mut out)) };
-                let (sn, sl, sv) = (split_vec3(n), split_vec3(l), split_vec3(v));
-                let mut rgb = split_vec3(&vec![Vec3::splat(-1.0); len]);
-                let soa = Directions::Soa {
-                    n: slices(&sn),
-                    l: slices(&sl),
-                    v: slices(&sv),
                 };
-                let soa_invalid = unsafe { k(&m, soa, Values::Soa(slices_mut(&mut rgb))) };
-                let want_invalid = (0..len).filter(|i| [5, 301, 302, 700].contains(i)).count();
-                assert_eq!((invalid, soa_invalid), (want_invalid, want_invalid));
-                for i in 0..len {
-                    let want = want[i].to_array().map(f32::to_bits);
-                    assert_eq!(
-                        out[i].to_array().map(f32::to_bits),
-                        want,
-                        "{isa:?} {m:?} element {i}"
-                    );
-                    let soa = [rgb[0][i], rgb[1][i], rgb[2][i]].map(f32::to_bits);
-                    assert_eq!(soa, want, "SoA, {isa:?} {m:?} element {i}");
-                }
+                assert_eq!(
+                    out[i].to_array().map(f32::to_bits),
+                    want.to_array().map(f32::to_bits),
+                    "{m:?} element {i}"
+                );
             }
         }
+    }
+}
+
+#[test]
+fn every_supported_path_counts_invalid_elements_and_zeroes_them_in_every_layout() {
+    let mut rng = Rng::new(43);
+    let count = 1000 + 37; // a tail for every vector width
+    let (n, l, v) = directions(&mut rng, count);
+    let supported: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.is_supported()).collect();
+    eprintln!("paths tested: {supported:?} (active: {})", kernel::active().name());
+    for m in materials() {
+        for &isa in &supported {
+            for len in [count, 1, 7, 8, 9, 15, 16, 17, 33] {
+                let (out, invalid) = run_layouts(isa, &m, &n[..len], &l[..len], &v[..len]);
+                assert_eq!(invalid, INVALID.iter().filter(|&&i| i < len).count());
+                for i in INVALID.into_iter().filter(|&i| i < len) {
+                    assert_eq!(out[i], Vec3::ZERO, "{isa:?} element {i}");
+                }
+                assert!(out.iter().all(|w| w.is_finite() && w.min_element() >= 0.0));
+            }
+        }
+    }
+}
+
+/// Configurations where f32 arithmetic is hardest: near the mirror direction of sharp lobes,
+/// at grazing angles down to 1e-8, in rotated frames at random scales, and the configuration
+/// an earlier version missed (m = 0.0515, cos θ_i = 2.3e-5, cos θ_o = 1.3e-4).
+fn hard_cases(rng: &mut Rng) -> Vec<Case> {
+    let mut out = Vec::new();
+    for (form, d, g, f) in support::combinations::all() {
+        for k in 0..60 {
+            let mut m = random_material(rng, form, d, g, f);
+            m.roughness = if k == 0 { 0.0515 } else { rng.log_range(1e-3, 1.0) as f32 };
+            if k < 10 {
+                m.weight2 = 0.0;
+            }
+            let n = rng.unit_vector();
+            let (cos_o, cos_i) = if k == 0 {
+                (1.3e-4, 2.3e-5)
+            } else {
+                (rng.log_range(1e-8, 1.0), rng.log_range(1e-8, 1.0))
+            };
+            let t = loop {
+                let a = rng.unit_vector();
+                let t = r::add(a, r::scale(n, -r::dot(a, n)));
+                if r::dot(t, t) > 1e-6 {
+                    break r::normalize(t);
+                }
+            };
+            let at = |c: f64, dir: r::V| r::add(r::scale(n, c), r::scale(dir, (1.0 - c * c).sqrt()));
+            let v = at(cos_o, t);
+            // l: the mirror direction's azimuth (opposite t), tilted within a few roughnesses.
+            let tilt = if k % 2 == 0 { 0.0 } else { rng.range(-3.0, 3.0) * f64::from(m.roughness) };
+            let b = r::normalize(r::add(r::scale(t, -1.0), r::scale(r::cross(n, t), tilt)));
+            let l = at(cos_i, b);
+            out.push(support::cases::case_at(rng, m, n, l, v));
+        }
+    }
+    out
+}
+
+#[test]
+fn every_supported_path_is_within_the_bound_of_the_reference_and_the_vector_paths_agree() {
+    let mut rng = Rng::new(44);
+    let mut all = support::cases::cases(0x5EED, 40);
+    all.extend(hard_cases(&mut rng));
+    let supported: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.is_supported()).collect();
+    let mut worst = vec![0.0f64; supported.len()];
+    let mut by_isa: Vec<Vec<Vec3>> = vec![Vec::new(); supported.len()];
+    for c in &all {
+        for (k, &isa) in supported.iter().enumerate() {
+            let (out, invalid) = run_layouts(isa, &c.m, &[c.n], &[c.l], &[c.v]);
+            assert_eq!(invalid, 0);
+            let want = c.reference.total();
+            for ch in 0..3 {
+                let e = support::relative_error(f64::from(out[0][ch]), want[ch], c.floor());
+                worst[k] = worst[k].max(e);
+                assert!(
+                    e <= 1e-5,
+                    "{isa:?} {:?} n {} l {} v {}: [{ch}] = {:e}, reference {:e} (error {e:e})",
+                    c.m,
+                    c.n,
+                    c.l,
+                    c.v,
+                    out[0][ch],
+                    want[ch]
+                );
+            }
+            by_isa[k].push(out[0]);
+        }
+    }
+    for (k, isa) in supported.iter().enumerate() {
+        eprintln!("{isa:?}: {} cases, largest relative error {:.2e}", all.len(), worst[k]);
+    }
+    // AVX2 and AVX-512 run the same sequence of correctly rounded operations.
+    let vector: Vec<usize> = (0..supported.len()).filter(|&k| supported[k] != Isa::Portable).collect();
+    for pair in vector.windows(2) {
+        for (i, (a, b)) in by_isa[pair[0]].iter().zip(&by_isa[pair[1]]).enumerate() {
+            assert_eq!(a.to_array().map(f32::to_bits), b.to_array().map(f32::to_bits), "case {i}");
+        }
+        eprintln!("{:?} and {:?} agree bit for bit", supported[pair[0]], supported[pair[1]]);
     }
 }
 
@@ -204,6 +321,66 @@ fn indexed_batches_with_random_sorted_and_large_ids_equal_single_evaluations() {
                 .get(ids[i] as usize)
                 .map_or(Vec3::ZERO, |m| model::eval(m, n[i], l[i], v[i]));
             assert_eq!(out[i], want, "element {i}, id {}", ids[i]);
+        }
+    }
+}
+
+/// MXCSR, the SSE/AVX control and status register.
+#[cfg(target_arch = "x86_64")]
+fn mxcsr() -> u32 {
+    let mut value = 0u32;
+    // SAFETY: stores the 32-bit register into `value`.
+    unsafe { std::arch::asm!("stmxcsr [{}]", in(reg) &mut value, options(nostack)) };
+    value
+}
+
+/// Loads MXCSR.
+#[cfg(target_arch = "x86_64")]
+fn set_mxcsr(value: u32) {
+    // SAFETY: a value with no reserved bit set; the test restores the default right after.
+    unsafe { std::arch::asm!("ldmxcsr [{}]", in(reg) &value, options(nostack)) };
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn the_kernels_do_not_depend_on_the_callers_floating_point_environment() {
+    const DEFAULT: u32 = 0x1f80;
+    // Flush to zero and denormals are zero; the invalid-operation exception unmasked (a NaN
+    // in any lane would trap); rounding towards zero.
+    let environments = [DEFAULT | 0x8040, DEFAULT & !0x0080, DEFAULT | 0x6000];
+    let mut rng = Rng::new(45);
+    let (mut n, mut l, mut v) = directions(&mut rng, 1000);
+    // Subnormal vectors (DAZ would make them zero), a quarter of the lanes below the horizon
+    // and invalid elements (already there).
+    n[10] = Vec3::new(1e-40, -2e-41, 3e-39);
+    l[11] = Vec3::new(0.0, 1e-44, 1e-45);
+    v[12] = Vec3::new(-1e-42, 0.0, 1e-40);
+    for i in (0..1000).step_by(4) {
+        l[i] = -l[i];
+    }
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        for m in materials() {
+            let (want, _) = run_layouts(isa, &m, &n, &l, &v);
+            assert!(want[10..13].iter().all(|w| w.is_finite()), "{:?}", &want[10..13]);
+            let k = kernel::select(isa, &m);
+            for environment in environments {
+                let mut got = vec![Vec3::splat(-1.0); n.len()];
+                let saved = mxcsr();
+                set_mxcsr(environment);
+                // SAFETY: the path is supported and the lengths agree.
+                let invalid = unsafe { k(&m, Directions::Aos { n: &n, l: &l, v: &v }, Values::Aos(&mut got)) };
+                let after = mxcsr();
+                set_mxcsr(saved);
+                assert_eq!(after & !0x3f, environment & !0x3f, "the caller's environment is restored");
+                assert_eq!(invalid, INVALID.len());
+                for i in 0..n.len() {
+                    assert_eq!(
+                        got[i].to_array().map(f32::to_bits),
+                        want[i].to_array().map(f32::to_bits),
+                        "{isa:?} MXCSR {environment:#x} {m:?} element {i}"
+                    );
+                }
+            }
         }
     }
 }

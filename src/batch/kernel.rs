@@ -1,7 +1,7 @@
 //! The batch kernel: the model's own formulas over vectors of lanes ([`crate::lanes`]),
-//! monomorphized for each form × distribution × masking × Fresnel, and for a grey index (the
-//! same in the three channels, so that Fresnel is evaluated once) or not — so that no element
-//! branches on the material — and compiled for three instruction sets: baseline x86-64 (one
+//! monomorphized for each distribution × masking × Fresnel — so that no element branches on the
+//! material (the form's factors and whether the index is grey are decided once per batch) —
+//! and compiled for three instruction sets: baseline x86-64 (one
 //! element at a time, `f32`), AVX2 + FMA (8 lanes) and AVX-512 (16 lanes), with explicit
 //! intrinsics. The path is chosen once per process ([`active`]).
 //!
@@ -20,7 +20,7 @@ use super::{RgbSlicesMut, Vec3Slices};
 use crate::lanes::{Memory, V3};
 use crate::model::eval::{Params, eval_reflection};
 use crate::model::geometry::is_valid_lanes;
-use crate::model::{Distribution, Form, Fresnel, Geometry, Masking, Material, is_grey};
+use crate::model::{Distribution, Fresnel, Geometry, Masking, Material, is_grey};
 use glam::Vec3;
 use std::ffi::CStr;
 use std::sync::OnceLock;
@@ -306,75 +306,45 @@ impl Values<'_> {
     }
 }
 
-/// The kernel for `material`'s enumerations on path `isa` (which must be supported).
+/// The kernel for `material`'s distribution, masking and Fresnel term on path `isa` (which must
+/// be supported). The form (three constant factors) and whether the index is grey (one Fresnel
+/// evaluation or three) are decided once per batch inside the kernel.
 #[must_use]
 pub fn select(isa: Isa, material: &Material) -> Kernel {
-    match material.form {
-        Form::Physical => by_distribution::<{ Form::Physical as u32 }>(isa, material),
-        Form::Tog1982 => by_distribution::<{ Form::Tog1982 as u32 }>(isa, material),
-        Form::Lecture => by_distribution::<{ Form::Lecture as u32 }>(isa, material),
-    }
-}
-
-fn by_distribution<const FORM: u32>(isa: Isa, material: &Material) -> Kernel {
     match material.distribution {
-        Distribution::Beckmann => {
-            by_masking::<FORM, { Distribution::Beckmann as u32 }>(isa, material)
-        }
-        Distribution::Ggx => by_masking::<FORM, { Distribution::Ggx as u32 }>(isa, material),
+        Distribution::Beckmann => by_masking::<{ Distribution::Beckmann as u32 }>(isa, material),
+        Distribution::Ggx => by_masking::<{ Distribution::Ggx as u32 }>(isa, material),
         Distribution::BlinnPhong => {
-            by_masking::<FORM, { Distribution::BlinnPhong as u32 }>(isa, material)
+            by_masking::<{ Distribution::BlinnPhong as u32 }>(isa, material)
         }
     }
 }
 
-fn by_masking<const FORM: u32, const D: u32>(isa: Isa, material: &Material) -> Kernel {
+fn by_masking<const D: u32>(isa: Isa, material: &Material) -> Kernel {
     match material.masking {
-        Masking::VCavity => by_fresnel::<FORM, D, { Masking::VCavity as u32 }>(isa, material),
-        Masking::Smith => by_fresnel::<FORM, D, { Masking::Smith as u32 }>(isa, material),
+        Masking::VCavity => by_fresnel::<D, { Masking::VCavity as u32 }>(isa, material),
+        Masking::Smith => by_fresnel::<D, { Masking::Smith as u32 }>(isa, material),
     }
 }
 
-fn by_fresnel<const FORM: u32, const D: u32, const G: u32>(
-    isa: Isa,
-    material: &Material,
-) -> Kernel {
+fn by_fresnel<const D: u32, const G: u32>(isa: Isa, material: &Material) -> Kernel {
     match material.fresnel {
-        Fresnel::Dielectric => {
-            by_channels::<FORM, D, G, { Fresnel::Dielectric as u32 }>(isa, material)
-        }
-        Fresnel::Conductor => {
-            by_channels::<FORM, D, G, { Fresnel::Conductor as u32 }>(isa, material)
-        }
-        Fresnel::Schlick => by_channels::<FORM, D, G, { Fresnel::Schlick as u32 }>(isa, material),
-        // F = 1 does not look at the index.
-        Fresnel::One => by_isa::<FORM, D, G, { Fresnel::One as u32 }, false>(isa),
+        Fresnel::Dielectric => by_isa::<D, G, { Fresnel::Dielectric as u32 }>(isa),
+        Fresnel::Conductor => by_isa::<D, G, { Fresnel::Conductor as u32 }>(isa),
+        Fresnel::Schlick => by_isa::<D, G, { Fresnel::Schlick as u32 }>(isa),
+        Fresnel::One => by_isa::<D, G, { Fresnel::One as u32 }>(isa),
     }
 }
 
-/// A grey index (the same in the three channels) gets a kernel that evaluates Fresnel once.
-fn by_channels<const FORM: u32, const D: u32, const G: u32, const F: u32>(
-    isa: Isa,
-    material: &Material,
-) -> Kernel {
-    if is_grey(material.eta, material.k) {
-        by_isa::<FORM, D, G, F, true>(isa)
-    } else {
-        by_isa::<FORM, D, G, F, false>(isa)
-    }
-}
-
-fn by_isa<const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
-    isa: Isa,
-) -> Kernel {
+fn by_isa<const D: u32, const G: u32, const F: u32>(isa: Isa) -> Kernel {
     match isa {
-        Isa::Portable => portable::<FORM, D, G, F, GREY>,
+        Isa::Portable => portable::<D, G, F>,
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => avx2::<FORM, D, G, F, GREY>,
+        Isa::Avx2 => avx2::<D, G, F>,
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => avx512::<FORM, D, G, F, GREY>,
+        Isa::Avx512 => avx512::<D, G, F>,
         #[cfg(not(target_arch = "x86_64"))]
-        _ => portable::<FORM, D, G, F, GREY>,
+        _ => portable::<D, G, F>,
     }
 }
 
@@ -383,19 +353,13 @@ macro_rules! kernel_for {
     ($(#[$attr:meta])* $name:ident, $lanes:ty, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
-        unsafe fn $name<
-            const FORM: u32,
-            const D: u32,
-            const G: u32,
-            const F: u32,
-            const GREY: bool,
-        >(
+        unsafe fn $name<const D: u32, const G: u32, const F: u32>(
             material: &Material,
             directions: Directions<'_>,
             values: Values<'_>,
         ) -> usize {
             let _environment = FpEnvironment::default_for_kernels();
-            run::<$lanes, FORM, D, G, F, GREY>(material, directions, values)
+            run::<$lanes, D, G, F>(material, directions, values)
         }
     };
 }
@@ -429,14 +393,13 @@ pub(crate) const BLOCK: usize = 64;
 
 /// The loop itself, inlined into each compilation.
 #[inline(always)]
-fn run<R: Memory, const FORM: u32, const D: u32, const G: u32, const F: u32, const GREY: bool>(
+fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
     material: &Material,
     directions: Directions<'_>,
     mut values: Values<'_>,
 ) -> usize {
     // The enumerations become constants: every `match` on them in the model folds away.
     let material = Material {
-        form: const_enum(Form::from_u32(FORM)),
         distribution: const_enum(Distribution::from_u32(D)),
         masking: const_enum(Masking::from_u32(G)),
         fresnel: const_enum(Fresnel::from_u32(F)),
@@ -450,6 +413,7 @@ fn run<R: Memory, const FORM: u32, const D: u32, const G: u32, const F: u32, con
     );
     let two_sided = material.two_sided();
     let params = Params::<R>::of(&material);
+    let grey = is_grey(material.eta, material.k);
     let mut invalid = 0;
     for start in (0..count).step_by(R::LANES) {
         let [n, l, v] = directions.load::<R>(start);
@@ -457,7 +421,7 @@ fn run<R: Memory, const FORM: u32, const D: u32, const G: u32, const F: u32, con
         let geometry = Geometry::from_lanes(n, l, v, two_sided);
         let reflects = valid & geometry.is_reflection();
         let geometry = geometry.or_normal_incidence(reflects);
-        let value = eval_reflection(&material, &params, &geometry, GREY).total();
+        let value = eval_reflection(&material, &params, &geometry, grey).total();
         values.store(start, V3::select(reflects, value, V3::splat(R::splat(0.0))));
         // Padding lanes are valid.
         invalid += (!R::bits(valid) & lane_bits(R::LANES)).count_ones() as usize;

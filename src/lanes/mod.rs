@@ -147,6 +147,22 @@ pub trait WideLanes:
     #[must_use]
     fn recip_sqrt_estimate(self) -> Self;
 
+    /// `1/√x` for a normal `x > 0`, within 2e-16 relative. Vectors use the estimate and
+    /// multiplications only (f64 division and square root vectorize at a fraction of the
+    /// speed of multiplications): one third-order step (`r(1 + e/2 + 3e²/8)`, `e = 1 − x r²`)
+    /// brings the estimate's 0.07 to 2e-4, two Newton steps to 3e-8 and then 1.2e-15. One lane
+    /// ([`f64`]) divides by the square root instead, which is shorter in latency.
+    #[inline(always)]
+    #[must_use]
+    fn recip_sqrt(self) -> Self {
+        let r = self.recip_sqrt_estimate();
+        let e = Self::splat(1.0) - self * r * r;
+        let r = r + r * e * (e * 0.375 + 0.5);
+        let half_x = self * 0.5;
+        let r = r * (Self::splat(1.5) - half_x * r * r);
+        r * (Self::splat(1.5) - half_x * r * r)
+    }
+
     /// `x` limited to `[lo, hi]`.
     #[inline(always)]
     #[must_use]

@@ -93,6 +93,10 @@ impl WideLanes for f64 {
         self as f32
     }
     #[inline(always)]
+    fn recip_sqrt(self) -> Self {
+        1.0 / self.sqrt()
+    }
+    #[inline(always)]
     fn recip_sqrt_estimate(self) -> Self {
         // Wrapping: invalid elements may bring NaNs with the sign bit set.
         f64::from_bits(RECIP_SQRT_MAGIC.wrapping_sub(self.to_bits() >> 1))

@@ -93,7 +93,9 @@ fn beckmann_lambda<R: Lanes>(m: R, cos_theta: R, sin2_theta: R) -> R {
     let r = (m * sin2_theta.sqrt() * cos_theta)
         .max(R::splat(f32::MIN_POSITIVE))
         .recip();
-    let a = sqr(cos_theta) * r;
+    // Beyond a = 1e4 the term e^{−a²} is 0 whatever a is; the limit keeps erfcx(a) ≈ 1/(a√π)
+    // normal (at θ = 0, a ≈ 1e38 would make it subnormal, and slow).
+    let a = (sqr(cos_theta) * r).min(R::splat(1e4));
     let recip_a = sqr(m) * sin2_theta * r;
     // Λ >= 0; the difference of two nearly equal tails can round below.
     exp(-a * a) * 0.5 * (recip_a * FRAC_1_SQRT_PI - erfcx(a)).max(R::splat(0.0))

@@ -83,9 +83,9 @@ impl<R: Lanes> Geometry<R> {
         // grazing cosine keeps its relative precision in any frame, and scaling a vector by a
         // power of two changes no bit of the result.
         let (r_n, r_l, r_v) = (
-            recip_sqrt(length_squared(n)),
-            recip_sqrt(length_squared(l)),
-            recip_sqrt(length_squared(v)),
+            length_squared(n).recip_sqrt(),
+            length_squared(l).recip_sqrt(),
+            length_squared(v).recip_sqrt(),
         );
         let cos_theta_i = cosine(n, r_n, l, r_l);
         let cos_theta_o = cosine(n, r_n, v, r_v);
@@ -109,14 +109,14 @@ impl<R: Lanes> Geometry<R> {
         let sin2_theta_lv = length_squared(cross(l, v)) * (r_lv * r_lv);
         let one_minus_lv = splat(1.0) - cos_theta_lv;
         // 1/(1 − l̂·v̂) as the square of a reciprocal square root: no division.
-        let recip_one_minus_lv = sqr64(recip_sqrt(one_minus_lv.max(splat(1.0))));
+        let recip_one_minus_lv = sqr64(one_minus_lv.max(splat(1.0)).recip_sqrt());
         let h_h = R::Wide::select(
             cos_theta_lv.lt(splat(0.0)),
             sin2_theta_lv * 2.0 * recip_one_minus_lv,
             (cos_theta_lv + 1.0) * 2.0,
         );
         let has_half = splat(0.0).lt(h_h);
-        let r_h = recip_sqrt(h_h);
+        let r_h = h_h.recip_sqrt();
         // n̂·ĥ = (n̂·l̂ + n̂·v̂)/|h| and v̂·ĥ = |h|/2.
         let cos_theta_m = ((cos_theta_i + cos_theta_o) * r_h).clamp(-1.0, 1.0);
         let cos_theta_d = (h_h * 0.5 * r_h).min(splat(1.0));
@@ -214,9 +214,9 @@ pub fn cos_theta(a: Vec3, b: Vec3) -> f32 {
     let (a, b) = (widen(V3::from(a)), widen(V3::from(b)));
     let c = cosine(
         a,
-        recip_sqrt(length_squared(a)),
+        length_squared(a).recip_sqrt(),
         b,
-        recip_sqrt(length_squared(b)),
+        length_squared(b).recip_sqrt(),
     );
     c.clamp(-1.0, 1.0) as f32
 }
@@ -258,26 +258,6 @@ fn sin2_wide<W: WideLanes>(cos_theta: W) -> W {
 #[inline(always)]
 fn sin2<W: WideLanes>(cos_theta: W) -> W::Narrow {
     sin2_wide(cos_theta).narrow()
-}
-
-/// `1/√x` for a normal `x > 0` to f64 precision using only multiplications (f64 division and
-/// square root vectorize at a fraction of the speed). The exponent-halving bit estimate has
-/// `|x r² − 1| < 0.07` for every normal `x`; one third-order step (`r(1 + e/2 + 3e²/8)`,
-/// `e = 1 − x r²`) brings that to 2e-4, two Newton steps to 3e-8 and then 1.2e-15. Any
-/// magnitude an f32 vector can square to is normal in f64.
-#[inline(always)]
-fn recip_sqrt<W: WideLanes>(x: W) -> W {
-    let r = x.recip_sqrt_estimate();
-    let e = W::splat(1.0) - x * r * r;
-    let r = r + r * e * (e * 0.375 + 0.5);
-    let half_x = x * 0.5;
-    newton_step(newton_step(r, half_x), half_x)
-}
-
-/// One Newton step for `1/√x`, given `x/2`.
-#[inline(always)]
-fn newton_step<W: WideLanes>(r: W, half_x: W) -> W {
-    r * (W::splat(1.5) - half_x * r * r)
 }
 
 #[cfg(test)]

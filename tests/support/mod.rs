@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod c;
+pub mod cases;
 pub mod picture;
 pub mod chi2;
 pub mod combinations;

@@ -18,6 +18,15 @@ pub fn add(a: V, b: V) -> V {
 pub fn scale(a: V, s: f64) -> V {
     [a[0] * s, a[1] * s, a[2] * s]
 }
+/// `a × b`.
+pub fn cross(a: V, b: V) -> V {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 pub fn normalize(a: V) -> V {
     scale(a, 1.0 / dot(a, a).sqrt())
 }
