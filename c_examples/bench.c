@@ -266,6 +266,17 @@ static double measure(const job *proto, batch *batches, int threads) {
     return median(samples, REPS);
 }
 
+/* The medians over REPS rounds of the rates of `count` jobs on one thread, each round timing
+   every job once in turn: a slow moment of a shared machine then slows every job of a round
+   alike, and the ratios of the medians stay meaningful. */
+static void measure_together(const job *jobs, int count, double *rates) {
+    double samples[16][REPS];
+    for (int k = 0; k < count; ++k) rate(&jobs[k], 0.02);
+    for (int r = 0; r < REPS; ++r)
+        for (int k = 0; k < count; ++k) samples[k][r] = rate(&jobs[k], 0.05);
+    for (int k = 0; k < count; ++k) rates[k] = median(samples[k], REPS);
+}
+
 static double memcpy_bandwidth(size_t bytes) {
     char *a = checked_malloc(bytes), *b = checked_malloc(bytes);
     double samples[REPS];
@@ -384,16 +395,19 @@ int main(int argc, char **argv) {
         for (int set = 0; set < INPUT_SETS; ++set) printf(" %15s", input_names[set]);
         printf("\n");
         for (int set = 0; set < INPUT_SETS; ++set) {
-            batch inputs[2] = {make_batch(4096, (input_set)set), make_batch(4096, (input_set)set)};
+            batch inputs = make_batch(4096, (input_set)set);
+            job jobs[RACERS];
             for (int k = 0; k < RACERS; ++k) {
-                job j = {racers[k].m, mixed, racers[k].e, &inputs[0], 4096};
-                rates[set][k] = measure(&j, inputs, 1);
+                job j = {racers[k].m, mixed, racers[k].e, &inputs, 4096};
+                jobs[k] = j;
+            }
+            measure_together(jobs, RACERS, rates[set]);
+            for (int k = 0; k < RACERS; ++k) {
                 fprintf(json, ",\n    {\"material\": \"%s\", \"entry\": \"%s\", \"inputs\": \"%s\", "
                               "\"elements\": 4096, \"threads\": 1, \"mevals_per_s\": %.3f}",
                         racers[k].name, entry_names[racers[k].e], input_names[set], rates[set][k] * 1e-6);
             }
-            free_batch(&inputs[0]);
-            free_batch(&inputs[1]);
+            free_batch(&inputs);
         }
         for (int k = 0; k < RACERS; ++k) {
             printf("%-22s %-20s", racers[k].name, entry_names[racers[k].e]);

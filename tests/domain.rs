@@ -189,13 +189,25 @@ fn kernel_values(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec<(&'static str, 
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
         let kernel = kernel::select(isa, m);
         let mut one = [Vec3::ZERO];
-        let directions = Directions::Aos { n: &[n], l: &[l], v: &[v] };
+        let directions = Directions::Aos {
+            n: &[n],
+            l: &[l],
+            v: &[v],
+        };
         // SAFETY: the path is supported and the lengths agree.
         unsafe { kernel(m, directions, Values::Aos(&mut one)) };
         out.push((isa.name(), one[0]));
-        let (ns, ls, vs) = ([Vec3::Z, Vec3::X, n], [Vec3::Z, Vec3::Y, l], [Vec3::Z, Vec3::Z, v]);
+        let (ns, ls, vs) = (
+            [Vec3::Z, Vec3::X, n],
+            [Vec3::Z, Vec3::Y, l],
+            [Vec3::Z, Vec3::Z, v],
+        );
         let mut three = [Vec3::ZERO; 3];
-        let directions = Directions::Aos { n: &ns, l: &ls, v: &vs };
+        let directions = Directions::Aos {
+            n: &ns,
+            l: &ls,
+            v: &vs,
+        };
         // SAFETY: as above.
         unsafe { kernel(m, directions, Values::Aos(&mut three)) };
         out.push((isa.name(), three[2]));

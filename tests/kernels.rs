@@ -13,8 +13,8 @@ use cook_torrance::batch::kernel::{self, Directions, Isa, Values};
 use cook_torrance::model::math::{EXP_FLUSH, exp, ln, ln_1p};
 use cook_torrance::model::{self, Flags, Material};
 use glam::Vec3;
-use support::reference as r;
 use support::cases::{Case, random_material};
+use support::reference as r;
 use support::rng::Rng;
 use support::soa::{slices, slices_mut, split_vec3};
 
@@ -86,15 +86,27 @@ fn run_layouts(isa: Isa, m: &Material, n: &[Vec3], l: &[Vec3], v: &[Vec3]) -> (V
     let soa_invalid = unsafe { k(m, soa, Values::Soa(slices_mut(&mut rgb))) };
     let index: Vec<u16> = (0..len as u16).rev().collect();
     let mut scattered = vec![Vec3::splat(-1.0); len];
-    let gather = Directions::Gather { n, l, v, index: &index };
-    let scatter = Values::Scatter { out: &mut scattered, index: &index };
+    let gather = Directions::Gather {
+        n,
+        l,
+        v,
+        index: &index,
+    };
+    let scatter = Values::Scatter {
+        out: &mut scattered,
+        index: &index,
+    };
     let gather_invalid = unsafe { k(m, gather, scatter) };
     assert_eq!((soa_invalid, gather_invalid), (invalid, invalid), "{isa:?}");
     for i in 0..len {
         let bits = out[i].to_array().map(f32::to_bits);
         let soa = [rgb[0][i], rgb[1][i], rgb[2][i]].map(f32::to_bits);
         assert_eq!(soa, bits, "SoA, {isa:?} {m:?} element {i}");
-        assert_eq!(scattered[i].to_array().map(f32::to_bits), bits, "gathered, {isa:?} element {i}");
+        assert_eq!(
+            scattered[i].to_array().map(f32::to_bits),
+            bits,
+            "gathered, {isa:?} element {i}"
+        );
     }
     (out, invalid)
 }
@@ -130,7 +142,10 @@ fn every_supported_path_counts_invalid_elements_and_zeroes_them_in_every_layout(
     let count = 1000 + 37; // a tail for every vector width
     let (n, l, v) = directions(&mut rng, count);
     let supported: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.is_supported()).collect();
-    eprintln!("paths tested: {supported:?} (active: {})", kernel::active().name());
+    eprintln!(
+        "paths tested: {supported:?} (active: {})",
+        kernel::active().name()
+    );
     for m in materials() {
         for &isa in &supported {
             for len in [count, 1, 7, 8, 9, 15, 16, 17, 33] {
@@ -153,7 +168,11 @@ fn hard_cases(rng: &mut Rng) -> Vec<Case> {
     for (form, d, g, f) in support::combinations::all() {
         for k in 0..60 {
             let mut m = random_material(rng, form, d, g, f);
-            m.roughness = if k == 0 { 0.0515 } else { rng.log_range(1e-3, 1.0) as f32 };
+            m.roughness = if k == 0 {
+                0.0515
+            } else {
+                rng.log_range(1e-3, 1.0) as f32
+            };
             if k < 10 {
                 m.weight2 = 0.0;
             }
@@ -170,10 +189,15 @@ fn hard_cases(rng: &mut Rng) -> Vec<Case> {
                     break r::normalize(t);
                 }
             };
-            let at = |c: f64, dir: r::V| r::add(r::scale(n, c), r::scale(dir, (1.0 - c * c).sqrt()));
+            let at =
+                |c: f64, dir: r::V| r::add(r::scale(n, c), r::scale(dir, (1.0 - c * c).sqrt()));
             let v = at(cos_o, t);
             // l: the mirror direction's azimuth (opposite t), tilted within a few roughnesses.
-            let tilt = if k % 2 == 0 { 0.0 } else { rng.range(-3.0, 3.0) * f64::from(m.roughness) };
+            let tilt = if k % 2 == 0 {
+                0.0
+            } else {
+                rng.range(-3.0, 3.0) * f64::from(m.roughness)
+            };
             let b = r::normalize(r::add(r::scale(t, -1.0), r::scale(r::cross(n, t), tilt)));
             let l = at(cos_i, b);
             out.push(support::cases::case_at(rng, m, n, l, v));
@@ -213,15 +237,28 @@ fn every_supported_path_is_within_the_bound_of_the_reference_and_the_vector_path
         }
     }
     for (k, isa) in supported.iter().enumerate() {
-        eprintln!("{isa:?}: {} cases, largest relative error {:.2e}", all.len(), worst[k]);
+        eprintln!(
+            "{isa:?}: {} cases, largest relative error {:.2e}",
+            all.len(),
+            worst[k]
+        );
     }
     // AVX2 and AVX-512 run the same sequence of correctly rounded operations.
-    let vector: Vec<usize> = (0..supported.len()).filter(|&k| supported[k] != Isa::Portable).collect();
+    let vector: Vec<usize> = (0..supported.len())
+        .filter(|&k| supported[k] != Isa::Portable)
+        .collect();
     for pair in vector.windows(2) {
         for (i, (a, b)) in by_isa[pair[0]].iter().zip(&by_isa[pair[1]]).enumerate() {
-            assert_eq!(a.to_array().map(f32::to_bits), b.to_array().map(f32::to_bits), "case {i}");
+            assert_eq!(
+                a.to_array().map(f32::to_bits),
+                b.to_array().map(f32::to_bits),
+                "case {i}"
+            );
         }
-        eprintln!("{:?} and {:?} agree bit for bit", supported[pair[0]], supported[pair[1]]);
+        eprintln!(
+            "{:?} and {:?} agree bit for bit",
+            supported[pair[0]], supported[pair[1]]
+        );
     }
 }
 
@@ -283,7 +320,7 @@ fn exp_ln_and_ln_1p_are_accurate() {
 }
 
 #[test]
-fn indexed_batches_with_random_sorted_and_large_ids_equal_single_evaluations() {
+fn indexed_batches_with_random_sorted_and_large_ids_equal_uniform_batches() {
     use cook_torrance::batch::eval_indexed;
     let mats = materials();
     let mut rng = Rng::new(7);
@@ -316,10 +353,14 @@ fn indexed_batches_with_random_sorted_and_large_ids_equal_single_evaluations() {
                 (bad[0], "material_ids", bad.len())
             ),
         }
+        // The same kernel as a uniform batch of one element: every lane is computed alike.
         for i in 0..count {
-            let want = mats
-                .get(ids[i] as usize)
-                .map_or(Vec3::ZERO, |m| model::eval(m, n[i], l[i], v[i]));
+            let want = mats.get(ids[i] as usize).map_or(Vec3::ZERO, |m| {
+                let mut one = [Vec3::ZERO];
+                cook_torrance::batch::eval_aos(m, &n[i..=i], &l[i..=i], &v[i..=i], &mut one)
+                    .expect("valid");
+                one[0]
+            });
             assert_eq!(out[i], want, "element {i}, id {}", ids[i]);
         }
     }
@@ -361,17 +402,35 @@ fn the_kernels_do_not_depend_on_the_callers_floating_point_environment() {
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
         for m in materials() {
             let (want, _) = run_layouts(isa, &m, &n, &l, &v);
-            assert!(want[10..13].iter().all(|w| w.is_finite()), "{:?}", &want[10..13]);
+            assert!(
+                want[10..13].iter().all(|w| w.is_finite()),
+                "{:?}",
+                &want[10..13]
+            );
             let k = kernel::select(isa, &m);
             for environment in environments {
                 let mut got = vec![Vec3::splat(-1.0); n.len()];
                 let saved = mxcsr();
                 set_mxcsr(environment);
                 // SAFETY: the path is supported and the lengths agree.
-                let invalid = unsafe { k(&m, Directions::Aos { n: &n, l: &l, v: &v }, Values::Aos(&mut got)) };
+                let invalid = unsafe {
+                    k(
+                        &m,
+                        Directions::Aos {
+                            n: &n,
+                            l: &l,
+                            v: &v,
+                        },
+                        Values::Aos(&mut got),
+                    )
+                };
                 let after = mxcsr();
                 set_mxcsr(saved);
-                assert_eq!(after & !0x3f, environment & !0x3f, "the caller's environment is restored");
+                assert_eq!(
+                    after & !0x3f,
+                    environment & !0x3f,
+                    "the caller's environment is restored"
+                );
                 assert_eq!(invalid, INVALID.len());
                 for i in 0..n.len() {
                     assert_eq!(

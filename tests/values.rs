@@ -5,11 +5,11 @@
 mod support;
 
 use cook_torrance::ffi::*;
-use cook_torrance::model::{self, Distribution, Flags, Form, Fresnel, Masking, Material};
+use cook_torrance::model;
 use glam::Vec3;
+use support::cases::{PEAK_FRACTION, cases};
 use support::reference::{self as r, V};
 use support::relative_error;
-use support::cases::{PEAK_FRACTION, cases};
 use support::soa;
 
 const TOLERANCE: f64 = 1e-5;
@@ -108,7 +108,7 @@ fn eval_terms_through_the_c_abi_match_the_reference() {
 }
 
 #[test]
-fn batch_entry_points_equal_single_evaluations() {
+fn batch_entry_points_match_the_reference_and_each_other() {
     let cases = cases(0xBA7C4, 12);
     let materials: Vec<cook_torrance_material> = cases.iter().map(|c| (&c.m).into()).collect();
     let ids: Vec<u32> = (0..cases.len() as u32).collect();
@@ -141,7 +141,26 @@ fn batch_entry_points_equal_single_evaluations() {
         )
     };
     assert_eq!(s, cook_torrance_status::Ok);
-    assert_eq!(indexed, single, "indexed batch");
+    // Each path within the bound of the reference (the per-call functions and the batch
+    // kernels may differ in the last bits: the kernels fuse multiply–adds).
+    for (i, c) in cases.iter().enumerate() {
+        let floor = c.floor();
+        let mut worst = 0.0;
+        check_rgb(
+            &format!("per call {i}"),
+            single[i].into(),
+            c.reference.total(),
+            floor,
+            &mut worst,
+        );
+        check_rgb(
+            &format!("indexed {i}"),
+            indexed[i].into(),
+            c.reference.total(),
+            floor,
+            &mut worst,
+        );
+    }
 
     // One material per AoS / SoA batch: group the cases by material.
     for (i, m) in materials.iter().enumerate() {
@@ -175,22 +194,36 @@ fn batch_entry_points_equal_single_evaluations() {
             )
         };
         assert_eq!(s, cook_torrance_status::Ok);
-        let mut one = cook_torrance_rgb::default();
+        // The indexed batch ran the same kernel on element i.
+        assert_eq!(aos[i], indexed[i], "AoS element {i}, material {i}");
         for j in 0..count {
-            let s = unsafe { cook_torrance_eval(m, n[j], l[j], v[j], &mut one) };
-            assert_eq!(s, cook_torrance_status::Ok);
-            assert_eq!(aos[j], one, "AoS element {j}, material {i}");
             assert_eq!(
                 [soa_out[0][j], soa_out[1][j], soa_out[2][j]],
-                [one.r, one.g, one.b],
+                [aos[j].r, aos[j].g, aos[j].b],
                 "SoA element {j}"
             );
+        }
+        // Every element within the bound of the reference, for a few of the materials.
+        if i % 16 == 0 {
+            let model = cases[i].m;
+            for j in 0..count {
+                let (nj, lj, vj) = (cases[j].n, cases[j].l, cases[j].v);
+                support::cases::assert_near_reference(
+                    "AoS",
+                    &model,
+                    nj,
+                    lj,
+                    vj,
+                    aos[j].into(),
+                    TOLERANCE,
+                );
+            }
         }
     }
 }
 
 #[test]
-fn rust_batches_equal_single_evaluations() {
+fn rust_batches_match_the_reference() {
     use cook_torrance::batch;
     let cases = cases(0x5EED, 4);
     let m = cases[7].m;
@@ -200,6 +233,6 @@ fn rust_batches_equal_single_evaluations() {
     let mut out = vec![Vec3::ZERO; cases.len()];
     batch::eval_aos(&m, &n, &l, &v, &mut out).expect("valid batch");
     for i in 0..cases.len() {
-        assert_eq!(out[i], model::eval(&m, n[i], l[i], v[i]));
+        support::cases::assert_near_reference("eval_aos", &m, n[i], l[i], v[i], out[i], TOLERANCE);
     }
 }

@@ -179,11 +179,9 @@ impl Directions<'_> {
                 R::load_aos(&l[start..]),
                 R::load_aos(&v[start..]),
             ],
-            Directions::Soa { n, l, v } if whole => [
-                load_soa(n, start),
-                load_soa(l, start),
-                load_soa(v, start),
-            ],
+            Directions::Soa { n, l, v } if whole => {
+                [load_soa(n, start), load_soa(l, start), load_soa(v, start)]
+            }
             // Gathered elements and the last, partial vector: through a padded copy.
             _ => {
                 let mut padded = [[Vec3::Z; MAX_LANES]; 3];
@@ -373,19 +371,19 @@ kernel_for!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     avx2,
-    crate::lanes::avx2::F32x8,
+    crate::lanes::pair::Pair<crate::lanes::avx2::F32x8>,
     "The CPU supports AVX2 and FMA."
 );
 kernel_for!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
     avx512,
-    crate::lanes::avx512::F32x16,
+    crate::lanes::pair::Pair<crate::lanes::avx512::F32x16>,
     "The CPU supports AVX-512 F, VL, DQ and BW, AVX2 and FMA."
 );
 
 /// The most lanes of any path.
-const MAX_LANES: usize = 16;
+const MAX_LANES: usize = 32;
 
 /// Runs of one material at least this long are worth a kernel call of their own (see
 /// `eval_indexed`).

@@ -267,6 +267,22 @@ impl WideLanes for F64x8 {
         ]))
     }
     #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        let ([x0, x1], [a0, a1], [b0, b1]) = (self.0, a.0, b.0);
+        avx!(F64x8([
+            _mm256_fmadd_pd(x0, a0, b0),
+            _mm256_fmadd_pd(x1, a1, b1)
+        ]))
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        let ([x0, x1], [a0, a1], [b0, b1]) = (self.0, a.0, b.0);
+        avx!(F64x8([
+            _mm256_fnmadd_pd(x0, a0, b0),
+            _mm256_fnmadd_pd(x1, a1, b1)
+        ]))
+    }
+    #[inline(always)]
     fn narrow(self) -> F32x8 {
         let [a0, a1] = self.0;
         avx!(F32x8(_mm256_set_m128(
@@ -310,7 +326,10 @@ impl Memory for F32x8 {
     #[inline(always)]
     fn store_aos(value: V3<Self>, dst: &mut [Vec3]) {
         let dst = &mut dst[..8];
-        avx!(store_aos8([value.x.0, value.y.0, value.z.0], dst.as_mut_ptr().cast()));
+        avx!(store_aos8(
+            [value.x.0, value.y.0, value.z.0],
+            dst.as_mut_ptr().cast()
+        ));
     }
     #[inline(always)]
     fn bits(mask: M32x8) -> u32 {

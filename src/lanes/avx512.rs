@@ -205,6 +205,22 @@ impl WideLanes for F64x16 {
         ]))
     }
     #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        let ([x0, x1], [a0, a1], [b0, b1]) = (self.0, a.0, b.0);
+        avx512!(F64x16([
+            _mm512_fmadd_pd(x0, a0, b0),
+            _mm512_fmadd_pd(x1, a1, b1)
+        ]))
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        let ([x0, x1], [a0, a1], [b0, b1]) = (self.0, a.0, b.0);
+        avx512!(F64x16([
+            _mm512_fnmadd_pd(x0, a0, b0),
+            _mm512_fnmadd_pd(x1, a1, b1)
+        ]))
+    }
+    #[inline(always)]
     fn narrow(self) -> F32x16 {
         let [a0, a1] = self.0;
         avx512!(F32x16(_mm512_insertf32x8::<1>(

@@ -18,6 +18,7 @@
 //! methods. Their values are created only inside the kernels of [`crate::batch::kernel`], which
 //! run only after the CPU was found to support the instruction set; the types are not exported.
 
+pub mod pair;
 pub mod scalar;
 
 #[cfg(target_arch = "x86_64")]
@@ -139,6 +140,12 @@ pub trait WideLanes:
     /// `a` where `mask`, else `b`.
     #[must_use]
     fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// `self·a + b`: fused on the vector types, `a·b + c` on `f64`.
+    #[must_use]
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// `b − self·a`: fused on the vector types, `b − a·c` on `f64`.
+    #[must_use]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self;
     /// The lanes rounded to `f32`.
     #[must_use]
     fn narrow(self) -> Self::Narrow;
@@ -155,12 +162,13 @@ pub trait WideLanes:
     #[inline(always)]
     #[must_use]
     fn recip_sqrt(self) -> Self {
+        let (one, three_halves) = (Self::splat(1.0), Self::splat(1.5));
         let r = self.recip_sqrt_estimate();
-        let e = Self::splat(1.0) - self * r * r;
-        let r = r + r * e * (e * 0.375 + 0.5);
+        let e = (self * r).neg_mul_add(r, one);
+        let r = (r * e).mul_add(e.mul_add(Self::splat(0.375), Self::splat(0.5)), r);
         let half_x = self * 0.5;
-        let r = r * (Self::splat(1.5) - half_x * r * r);
-        r * (Self::splat(1.5) - half_x * r * r)
+        let r = r * (half_x * r).neg_mul_add(r, three_halves);
+        r * (half_x * r).neg_mul_add(r, three_halves)
     }
 
     /// `x` limited to `[lo, hi]`.
@@ -224,6 +232,24 @@ impl<R: Copy> V3<R> {
     }
 }
 
+impl<R: Lanes> std::ops::Mul for V3<R> {
+    type Output = Self;
+    /// Component by component product.
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Self::new(self.x * o.x, self.y * o.y, self.z * o.z)
+    }
+}
+
+impl<R: Lanes> std::ops::Add for V3<R> {
+    type Output = Self;
+    /// Component by component sum.
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
 // Written out per component rather than through closures: a closure cannot be marked
 // `#[inline(always)]` on stable Rust, and one left as a call in a kernel passes its vectors
 // through memory.
@@ -240,20 +266,6 @@ impl<R: Lanes> V3<R> {
     #[must_use]
     pub fn scale(self, s: R) -> Self {
         Self::new(self.x * s, self.y * s, self.z * s)
-    }
-
-    /// Component by component product.
-    #[inline(always)]
-    #[must_use]
-    pub fn mul(self, o: Self) -> Self {
-        Self::new(self.x * o.x, self.y * o.y, self.z * o.z)
-    }
-
-    /// Component by component sum.
-    #[inline(always)]
-    #[must_use]
-    pub fn add(self, o: Self) -> Self {
-        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
     }
 
     /// Each component limited to at most `hi` ([`Lanes::min`]).

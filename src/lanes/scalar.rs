@@ -89,6 +89,14 @@ impl WideLanes for f64 {
         if mask { a } else { b }
     }
     #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        self * a + b
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, a: Self, b: Self) -> Self {
+        b - self * a
+    }
+    #[inline(always)]
     fn narrow(self) -> f32 {
         self as f32
     }

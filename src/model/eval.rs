@@ -152,7 +152,7 @@ impl<R: Lanes> Reflection<R> {
     #[inline(always)]
     #[must_use]
     pub fn total(&self) -> V3<R> {
-        saturate(self.specular.add(self.diffuse))
+        saturate(self.specular + self.diffuse)
     }
 }
 
@@ -185,7 +185,7 @@ pub(crate) fn eval_reflection<R: Lanes>(
         d: lobes.d * d_scale,
         g: lobes.g,
         f,
-        specular: saturate(params.specular.mul(f).scale(specular)),
+        specular: saturate((params.specular * f).scale(specular)),
         diffuse: saturate(params.diffuse.scale(geometry.cos_theta_i * diffuse_scale)),
     }
 }

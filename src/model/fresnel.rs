@@ -135,7 +135,8 @@ pub fn conductor<R: Lanes>(c: R, eta: f32, k: f32) -> R {
     let c_plus_w = sqr(c + a) + sqr(b);
     let n2c_plus_w = sqr(c * (u + 1.0) + a) + sqr(c * two_eta_k + b);
     let brewster = sqr(c2 * (u + 2.0) - 1.0) + sqr(c2 * two_eta_k);
-    let f = (sqr(c_plus_w).recip() + brewster / sqr(n2c_plus_w)) * (0.5 * (sqr(u) + sqr(two_eta_k)));
+    let f =
+        (sqr(c_plus_w).recip() + brewster / sqr(n2c_plus_w)) * (0.5 * (sqr(u) + sqr(two_eta_k)));
     // Near grazing incidence F → 1, and rounding can overshoot it by an ulp.
     f.min(R::splat(1.0))
 }

@@ -120,7 +120,8 @@ impl<R: Lanes> Geometry<R> {
         // n̂·ĥ = (n̂·l̂ + n̂·v̂)/|h| and v̂·ĥ = |h|/2.
         let cos_theta_m = ((cos_theta_i + cos_theta_o) * r_h).clamp(-1.0, 1.0);
         let cos_theta_d = (h_h * 0.5 * r_h).min(splat(1.0));
-        let (cos_theta_i, cos_theta_o) = (cos_theta_i.clamp(-1.0, 1.0), cos_theta_o.clamp(-1.0, 1.0));
+        let (cos_theta_i, cos_theta_o) =
+            (cos_theta_i.clamp(-1.0, 1.0), cos_theta_o.clamp(-1.0, 1.0));
         let (cos_theta_m, cos_theta_d) = (
             R::Wide::select(has_half, cos_theta_m, splat(0.0)),
             R::Wide::select(has_half, cos_theta_d, splat(0.0)),
@@ -177,10 +178,10 @@ fn widen<R: Lanes>(w: V3<R>) -> V3<R::Wide> {
     V3::new(w.x.widen(), w.y.widen(), w.z.widen())
 }
 
-/// `a·b`, plainly.
+/// `a·b`, plainly (with fused multiply–adds where the lanes have them).
 #[inline(always)]
 fn dot<W: WideLanes>(a: V3<W>, b: V3<W>) -> W {
-    a.x * b.x + a.y * b.y + a.z * b.z
+    a.x.mul_add(b.x, a.y.mul_add(b.y, a.z * b.z))
 }
 
 /// `|a|²`.

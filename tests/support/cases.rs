@@ -12,7 +12,13 @@ use glam::Vec3;
 pub const PEAK_FRACTION: f64 = 1e-6;
 
 /// A random material of the given kind with parameters in the range renderers use.
-pub fn random_material(rng: &mut Rng, form: Form, d: Distribution, g: Masking, f: Fresnel) -> Material {
+pub fn random_material(
+    rng: &mut Rng,
+    form: Form,
+    d: Distribution,
+    g: Masking,
+    f: Fresnel,
+) -> Material {
     let rgb = |rng: &mut Rng, lo: f64, hi: f64| {
         Vec3::new(
             rng.range(lo, hi) as f32,
@@ -91,7 +97,7 @@ pub struct Case {
 pub fn cases(seed: u64, per_combination: usize) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     let mut out = Vec::new();
-    for (form, d, g, f) in support::combinations::all() {
+    for (form, d, g, f) in super::combinations::all() {
         for _ in 0..per_combination {
             let m = random_material(&mut rng, form, d, g, f);
             out.push(case(&mut rng, m));
@@ -122,17 +128,7 @@ pub fn case_at(rng: &mut Rng, m: Material, n_unit: V, l_dir: V, v_dir: V) -> Cas
         as_input(rng, l_dir),
         as_input(rng, v_dir),
     );
-    let reference = r::eval(&m, r::from_f32(n), r::from_f32(l), r::from_f32(v));
-    let nv = r::normalize(v_dir);
-    let mirror = r::add(
-        r::scale(n_unit, 2.0 * r::dot(nv, n_unit)),
-        r::scale(nv, -1.0),
-    );
-    let at_mirror = r::eval(&m, n_unit, mirror, v_dir).total();
-    let peak = at_mirror
-        .iter()
-        .chain(reference.total().iter())
-        .fold(0.0f64, |a, &b| a.max(b));
+    let (reference, peak) = reference_and_peak(&m, n, l, v);
     Case {
         m,
         n,
@@ -143,6 +139,53 @@ pub fn case_at(rng: &mut Rng, m: Material, n_unit: V, l_dir: V, v_dir: V) -> Cas
     }
 }
 
+/// The reference terms of `m` at the f32 inputs `n`, `l`, `v` (in any frame and at any
+/// lengths), and the lobe's peak there: the largest channel at `v`'s mirror direction (about
+/// the normal facing `v`, for a two-sided material) or at `l`.
+pub fn reference_and_peak(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> (r::Terms, f64) {
+    let reference = r::eval(m, r::from_f32(n), r::from_f32(l), r::from_f32(v));
+    let (n_unit, v_unit) = (r::normalize(r::from_f32(n)), r::normalize(r::from_f32(v)));
+    let n_unit = if m.two_sided() && r::dot(n_unit, v_unit) < 0.0 {
+        r::scale(n_unit, -1.0)
+    } else {
+        n_unit
+    };
+    let mirror = r::add(
+        r::scale(n_unit, 2.0 * r::dot(v_unit, n_unit)),
+        r::scale(v_unit, -1.0),
+    );
+    let at_mirror = r::eval(m, n_unit, mirror, v_unit).total();
+    let peak = at_mirror
+        .iter()
+        .chain(reference.total().iter())
+        .fold(0.0f64, |a, &b| a.max(b));
+    (reference, peak)
+}
+
+/// Asserts that `got` is within `tolerance` (relative, with the floor [`PEAK_FRACTION`] of
+/// the peak) of the reference of `m` at `n`, `l`, `v`.
+pub fn assert_near_reference(
+    what: &str,
+    m: &Material,
+    n: Vec3,
+    l: Vec3,
+    v: Vec3,
+    got: Vec3,
+    tolerance: f64,
+) {
+    let (reference, peak) = reference_and_peak(m, n, l, v);
+    let floor = (PEAK_FRACTION * peak).max(f64::MIN_POSITIVE);
+    let want = reference.total();
+    for ch in 0..3 {
+        let e = super::relative_error(f64::from(got[ch]), want[ch], floor);
+        assert!(
+            e <= tolerance,
+            "{what} {m:?} n {n} l {l} v {v}: [{ch}] = {:e}, reference {:e} (error {e:e})",
+            got[ch],
+            want[ch]
+        );
+    }
+}
 
 impl Case {
     /// The relative-error floor of this case: [`PEAK_FRACTION`] of the peak.
