@@ -503,6 +503,12 @@ cook_torrance_status cook_torrance_fresnel(const struct cook_torrance_material *
  * Evaluates `count` elements with one material: `out[i]` is the result for `n[i]`, `l[i]`,
  * `v[i]` (arrays of structures). `count == 0` succeeds at once, whatever the pointers.
  *
+ * The results are within the accuracy bound of `cook_torrance_eval`'s. The batch kernels fuse
+ * multiply–adds, so an element may differ from `cook_torrance_eval` in the last bits; on one
+ * instruction set an element's result depends neither on the layout nor on the batch around
+ * it, and the AVX2 and AVX-512 paths agree bit for bit. The caller's floating-point
+ * environment (FTZ/DAZ, exception masks, rounding) changes no result.
+ *
  * An invalid element (zero or non-finite vector) gets (0, 0, 0), the others are still
  * evaluated, and the call returns `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` with the first bad
  * index in the last error. A NULL or misaligned pointer, an invalid material, or an `out`
