@@ -427,10 +427,10 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
     invalid
 }
 
-/// The mask of the first `lanes` bits.
+/// The mask of the first `lanes` bits (`lanes` in `1..=32`).
 #[inline(always)]
 fn lane_bits(lanes: usize) -> u32 {
-    (1u64 << lanes) as u32 - 1
+    ((1u64 << lanes) - 1) as u32
 }
 
 /// The floating-point environment the kernels run in: the processor's default (round to
@@ -496,5 +496,18 @@ fn const_enum<T>(value: Option<T>) -> T {
     match value {
         Some(v) => v,
         None => unreachable!("select passes only known enumeration values"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lane_bits;
+
+    /// The lane masks of every width a path uses, 32 (two AVX-512 vectors) included.
+    #[test]
+    fn lane_bits_of_every_width() {
+        assert_eq!(lane_bits(1), 1);
+        assert_eq!(lane_bits(16), 0xffff);
+        assert_eq!(lane_bits(32), u32::MAX);
     }
 }
