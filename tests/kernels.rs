@@ -443,3 +443,43 @@ fn the_kernels_do_not_depend_on_the_callers_floating_point_environment() {
         }
     }
 }
+
+/// A kernel evaluates a chunk in place when most of its elements may reflect, and only those
+/// elements, gathered, when few do (lights behind the surface): an element's value is the same
+/// bits either way, and the elements that do not reflect are zero.
+#[test]
+fn an_elements_value_does_not_depend_on_its_neighbours() {
+    let mut rng = Rng::new(46);
+    let count = 800;
+    let (n, l, v) = directions(&mut rng, count);
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        for m in materials().into_iter().step_by(3) {
+            let (alone, _) = run_layouts(isa, &m, &n, &l, &v);
+            // Surrounded by elements that reflect (in place), then by elements below the
+            // horizon (gathered).
+            for neighbour in [
+                (Vec3::Z, Vec3::new(0.3, 0.1, 1.0)),
+                (Vec3::Z, Vec3::new(0.3, 0.1, -1.0)),
+            ] {
+                let (mut ns, mut ls, mut vs) = (Vec::new(), Vec::new(), Vec::new());
+                for i in 0..count {
+                    ns.extend([n[i], neighbour.0, neighbour.0]);
+                    ls.extend([l[i], neighbour.1, neighbour.1]);
+                    vs.extend([v[i], Vec3::new(-0.2, 0.0, 1.0), Vec3::new(-0.2, 0.0, 1.0)]);
+                }
+                let (out, invalid) = run_layouts(isa, &m, &ns, &ls, &vs);
+                assert_eq!(invalid, INVALID.len());
+                for i in 0..count {
+                    assert_eq!(
+                        out[3 * i].to_array().map(f32::to_bits),
+                        alone[i].to_array().map(f32::to_bits),
+                        "{isa:?} {m:?} element {i}, neighbours {neighbour:?}"
+                    );
+                    if neighbour.1.z < 0.0 {
+                        assert_eq!(out[3 * i + 1], Vec3::ZERO);
+                    }
+                }
+            }
+        }
+    }
+}

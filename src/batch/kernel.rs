@@ -17,7 +17,7 @@
 //! Every formula stays in [`crate::model`], written once: the kernel only arranges the loop.
 
 use super::{RgbSlicesMut, Vec3Slices};
-use crate::lanes::{Memory, V3};
+use crate::lanes::{Lanes, Memory, V3};
 use crate::model::eval::{Params, eval_reflection};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::{Distribution, Fresnel, Geometry, Masking, Material, is_grey};
@@ -171,7 +171,7 @@ impl Directions<'_> {
     /// `n`, `l` and `v` of elements `start..start + R::LANES`, one per lane; elements beyond
     /// the end are normal incidence (`n = l = v = z`).
     #[inline(always)]
-    fn load<R: Memory>(&self, start: usize) -> [V3<R>; 3] {
+    fn load<R: Memory>(&self, start: usize, scratch: &mut Scratch) -> [V3<R>; 3] {
         let whole = start + R::LANES <= self.len_unchecked();
         match self {
             Directions::Aos { n, l, v } if whole => [
@@ -184,16 +184,23 @@ impl Directions<'_> {
             }
             // Gathered elements and the last, partial vector: through a padded copy.
             _ => {
-                let mut padded = [[Vec3::Z; MAX_LANES]; 3];
                 let len = R::LANES.min(self.len_unchecked() - start);
                 for k in 0..len {
-                    let [pn, pl, pv] = &mut padded;
-                    (pn[k], pl[k], pv[k]) = self.get(start + k);
+                    scratch.set(k, self.get(start + k));
                 }
-                let [n, l, v] = &padded;
-                [R::load_aos(n), R::load_aos(l), R::load_aos(v)]
+                scratch.directions::<R>(len)
             }
         }
+    }
+
+    /// `n`, `l` and `v` of the elements `base + part[k]`, one per lane (`part` at most
+    /// `R::LANES` long); the lanes beyond are normal incidence.
+    #[inline(always)]
+    fn load_at<R: Memory>(&self, base: usize, part: &[u16], scratch: &mut Scratch) -> [V3<R>; 3] {
+        for (k, &e) in part.iter().enumerate() {
+            scratch.set(k, self.get(base + usize::from(e)));
+        }
+        scratch.directions::<R>(part.len())
     }
 
     /// `n`, `l` and `v` of element `i`.
@@ -273,7 +280,7 @@ impl Values<'_> {
     /// Writes the lanes of `value` to elements `start..start + R::LANES`, or to those of them
     /// below [`Values::len`].
     #[inline(always)]
-    fn store<R: Memory>(&mut self, start: usize, value: V3<R>) {
+    fn store<R: Memory>(&mut self, start: usize, value: V3<R>, scratch: &mut Scratch) {
         let whole = start + R::LANES <= self.len();
         match self {
             Values::Aos(out) if whole => R::store_aos(value, &mut out[start..]),
@@ -283,13 +290,28 @@ impl Values<'_> {
                 value.z.store(&mut out.b[start..]);
             }
             _ => {
-                let mut rgb = [Vec3::ZERO; MAX_LANES];
-                R::store_aos(value, &mut rgb);
+                R::store_aos(value, &mut scratch.rgb);
                 let len = R::LANES.min(self.len() - start);
-                for (k, rgb) in rgb[..len].iter().enumerate() {
+                for (k, rgb) in scratch.rgb[..len].iter().enumerate() {
                     self.set(start + k, *rgb);
                 }
             }
+        }
+    }
+
+    /// Writes lane `k` of `value` to element `base + part[k]` (`part` at most `R::LANES`
+    /// long).
+    #[inline(always)]
+    fn store_at<R: Memory>(
+        &mut self,
+        base: usize,
+        part: &[u16],
+        value: V3<R>,
+        scratch: &mut Scratch,
+    ) {
+        R::store_aos(value, &mut scratch.rgb);
+        for (&e, rgb) in part.iter().zip(scratch.rgb) {
+            self.set(base + usize::from(e), rgb);
         }
     }
 
@@ -385,6 +407,44 @@ kernel_for!(
 /// The most lanes of any path.
 const MAX_LANES: usize = 32;
 
+/// Where gathered and partial vectors are assembled: allocated once per batch (on the stack).
+struct Scratch {
+    n: [Vec3; MAX_LANES],
+    l: [Vec3; MAX_LANES],
+    v: [Vec3; MAX_LANES],
+    rgb: [Vec3; MAX_LANES],
+}
+
+impl Scratch {
+    fn new() -> Self {
+        Self {
+            n: [Vec3::Z; MAX_LANES],
+            l: [Vec3::Z; MAX_LANES],
+            v: [Vec3::Z; MAX_LANES],
+            rgb: [Vec3::ZERO; MAX_LANES],
+        }
+    }
+
+    /// Puts an element's directions in lane `k`.
+    #[inline(always)]
+    fn set(&mut self, k: usize, (n, l, v): (Vec3, Vec3, Vec3)) {
+        (self.n[k], self.l[k], self.v[k]) = (n, l, v);
+    }
+
+    /// The first `len` lanes as set, the others normal incidence.
+    #[inline(always)]
+    fn directions<R: Memory>(&mut self, len: usize) -> [V3<R>; 3] {
+        for k in len..R::LANES {
+            self.set(k, (Vec3::Z, Vec3::Z, Vec3::Z));
+        }
+        [
+            R::load_aos(&self.n),
+            R::load_aos(&self.l),
+            R::load_aos(&self.v),
+        ]
+    }
+}
+
 /// Runs of one material at least this long are worth a kernel call of their own (see
 /// `eval_indexed`).
 pub(crate) const BLOCK: usize = 64;
@@ -412,19 +472,92 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
     let two_sided = material.two_sided();
     let params = Params::<R>::of(&material);
     let grey = is_grey(material.eta, material.k);
+    let zero = V3::splat(R::splat(0.0));
     let mut invalid = 0;
-    for start in (0..count).step_by(R::LANES) {
-        let [n, l, v] = directions.load::<R>(start);
-        let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
-        let geometry = Geometry::from_lanes(n, l, v, two_sided);
-        let reflects = valid & geometry.is_reflection();
-        let geometry = geometry.or_normal_incidence(reflects);
-        let value = eval_reflection(&material, &params, &geometry, grey).total();
-        values.store(start, V3::select(reflects, value, V3::splat(R::splat(0.0))));
-        // Padding lanes are valid.
-        invalid += (!R::bits(valid) & lane_bits(R::LANES)).count_ones() as usize;
+    let mut kept = [0u16; CHUNK];
+    let mut scratch = Scratch::new();
+    for chunk in (0..count).step_by(CHUNK) {
+        let end = (chunk + CHUNK).min(count);
+        // First pass: the invalid elements, and those that may reflect (a conservative test of
+        // the signs of n·l and n·v in f32, a few operations per element).
+        let mut kept_len = 0;
+        for start in (chunk..end).step_by(R::LANES) {
+            let [n, l, v] = directions.load::<R>(start, &mut scratch);
+            let lanes = lane_bits(R::LANES.min(end - start));
+            let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
+            invalid += (!R::bits(valid) & lanes).count_ones() as usize;
+            let mut maybe = R::bits(valid & may_reflect(n, l, v, two_sided)) & lanes;
+            while maybe != 0 {
+                kept[kept_len] = (start - chunk + maybe.trailing_zeros() as usize) as u16;
+                kept_len += 1;
+                maybe &= maybe - 1;
+            }
+        }
+        if 4 * kept_len >= 3 * (end - chunk) {
+            // Most elements reflect (light and view above the surface): evaluate in place.
+            for start in (chunk..end).step_by(R::LANES) {
+                let [n, l, v] = directions.load::<R>(start, &mut scratch);
+                let value = eval_lanes(&material, &params, grey, [n, l, v]);
+                values.store(start, value, &mut scratch);
+            }
+        } else {
+            // Most do not (lights behind the surface): zeros, then the others gathered.
+            for start in (chunk..end).step_by(R::LANES) {
+                values.store(start, zero, &mut scratch);
+            }
+            for part in kept[..kept_len].chunks(R::LANES) {
+                let lanes = directions.load_at::<R>(chunk, part, &mut scratch);
+                let value = eval_lanes(&material, &params, grey, lanes);
+                values.store_at(chunk, part, value, &mut scratch);
+            }
+        }
     }
     invalid
+}
+
+/// Elements the kernels take at a time: a first pass finds those that may reflect, and when
+/// they are few the second pass evaluates only them.
+const CHUNK: usize = 256;
+
+/// The values of the elements `[n, l, v]`, one per lane; zero for lanes that do not reflect
+/// (invalid ones included), which evaluate normal incidence in between.
+#[inline(always)]
+fn eval_lanes<R: Memory>(
+    material: &Material,
+    params: &Params<R>,
+    grey: bool,
+    [n, l, v]: [V3<R>; 3],
+) -> V3<R> {
+    let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
+    let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
+    let reflects = valid & geometry.is_reflection();
+    let geometry = geometry.or_normal_incidence(reflects);
+    let value = eval_reflection(material, params, &geometry, grey).total();
+    V3::select(reflects, value, V3::splat(R::splat(0.0)))
+}
+
+/// Whether each lane may reflect: false only where the signs of `n·l` and `n·v` certainly
+/// exclude it (one-sided: either negative; two-sided: opposite signs). The dots are taken in
+/// f32 with the bound `10⁻⁶ Σ|aᵢbᵢ| + 10⁻³⁷` on their error (rounding is below `3·2⁻²⁴ Σ|aᵢbᵢ|`;
+/// the constant covers products that underflow); overflow and NaN give "may".
+#[inline(always)]
+fn may_reflect<R: Lanes>(n: V3<R>, l: V3<R>, v: V3<R>, two_sided: bool) -> R::Mask {
+    let (l_positive, l_negative) = certain_signs(n, l);
+    let (v_positive, v_negative) = certain_signs(n, v);
+    if two_sided {
+        !((l_positive & v_negative) | (l_negative & v_positive))
+    } else {
+        !(l_negative | v_negative)
+    }
+}
+
+/// `(a·b > 0 certainly, a·b < 0 certainly)` from the f32 dot product ([`may_reflect`]).
+#[inline(always)]
+fn certain_signs<R: Lanes>(a: V3<R>, b: V3<R>) -> (R::Mask, R::Mask) {
+    let (x, y, z) = (a.x * b.x, a.y * b.y, a.z * b.z);
+    let dot = x + y + z;
+    let bound = (x.abs() + y.abs() + z.abs()).mul_add(R::splat(1e-6), R::splat(1e-37));
+    (bound.lt(dot), dot.lt(-bound))
 }
 
 /// The mask of the first `lanes` bits (`lanes` in `1..=32`).
