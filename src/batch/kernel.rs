@@ -5,12 +5,17 @@
 //! element at a time, `f32`), AVX2 + FMA (8 lanes) and AVX-512 (16 lanes), with explicit
 //! intrinsics. The path is chosen once per process ([`active`]).
 //!
+//! Elements go through in chunks of 256. A first pass finds the invalid ones and those that may
+//! reflect (a conservative sign test of `n·l` and `n·v`, `may_reflect`); when most may, the
+//! chunk is evaluated in place, else only those, gathered, and the others are set to zero (as
+//! when lights are behind the surface). Either way an element's value is the same bits.
+//!
 //! Each step loads one vector of elements (arrays of structures are transposed in registers),
 //! computes the geometry in `f64` lanes and the model in `f32` lanes, and stores the values:
 //! the whole model is inlined into one loop body without calls. Lanes that do not reflect
 //! (below the horizon, invalid) evaluate normal incidence instead and are set to zero at the
 //! end, so that they cost what the others cost and bring no subnormal numbers; the kernels run
-//! with the processor's default floating-point environment ([`FpEnvironment`]) whatever the
+//! with the processor's default floating-point environment (`FpEnvironment`) whatever the
 //! caller's, so that FTZ/DAZ or unmasked exceptions change neither the speed nor a bit of the
 //! result. The last, partial vector is padded with normal incidence.
 //!
@@ -551,7 +556,7 @@ fn may_reflect<R: Lanes>(n: V3<R>, l: V3<R>, v: V3<R>, two_sided: bool) -> R::Ma
     }
 }
 
-/// `(a·b > 0 certainly, a·b < 0 certainly)` from the f32 dot product ([`may_reflect`]).
+/// `(a·b > 0 certainly, a·b < 0 certainly)` from the f32 dot product (`may_reflect`).
 #[inline(always)]
 fn certain_signs<R: Lanes>(a: V3<R>, b: V3<R>) -> (R::Mask, R::Mask) {
     let (x, y, z) = (a.x * b.x, a.y * b.y, a.z * b.z);

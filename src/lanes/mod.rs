@@ -3,7 +3,7 @@
 //!
 //! Every formula of [`crate::model`] is a generic function of a [`Lanes`] type, written once:
 //! the per-call functions run it on `f32` ([`scalar`]), the batch kernels on 8 lanes of AVX2
-//! ([`avx2`]) or 16 of AVX-512 ([`avx512`]). A lane type supplies only IEEE operations (`+ − × ÷`,
+//! (`avx2`) or 16 of AVX-512 (`avx512`). A lane type supplies only IEEE operations (`+ − × ÷`,
 //! `√`, fused multiply–add, comparisons, selects) and exponent-bit manipulations; no estimate
 //! instructions, whose results differ between instruction sets. So the AVX2 and AVX-512 kernels
 //! compute the same sequence of correctly rounded operations and agree bit for bit; `f32` uses
@@ -14,7 +14,7 @@
 //! every lane and the mask picks one. A lane's value never depends on another lane's.
 //!
 //! # Safety of the vector types
-//! [`avx2::F32x8`] and [`avx512::F32x16`] call intrinsics of their instruction sets in safe
+//! `avx2::F32x8` and `avx512::F32x16` call intrinsics of their instruction sets in safe
 //! methods. Their values are created only inside the kernels of [`crate::batch::kernel`], which
 //! run only after the CPU was found to support the instruction set; the types are not exported.
 
