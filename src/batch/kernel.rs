@@ -5,10 +5,11 @@
 //! element at a time, `f32`), AVX2 + FMA (8 lanes) and AVX-512 (16 lanes), with explicit
 //! intrinsics. The path is chosen once per process ([`active`]).
 //!
-//! Elements go through in chunks of 256. A first pass finds the invalid ones and those that may
-//! reflect (a conservative sign test of `n·l` and `n·v`, `may_reflect`); when most may, the
-//! chunk is evaluated in place, else only those, gathered, and the others are set to zero (as
-//! when lights are behind the surface). Either way an element's value is the same bits.
+//! Each vector of elements is first tested for the lanes that may reflect (a conservative sign
+//! test of `n·l` and `n·v`, `may_reflect`); when most may, it is evaluated at once, else it is
+//! set to zero and those lanes wait, within a chunk of 256 elements, until a full vector of
+//! them can be evaluated gathered (as when lights are behind the surface). Either way an
+//! element's value is the same bits.
 //!
 //! Each step loads one vector of elements (arrays of structures are transposed in registers),
 //! computes the geometry in `f64` lanes and the model in `f32` lanes, and stores the values:
@@ -479,12 +480,14 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
     let grey = is_grey(material.eta, material.k);
     let zero = V3::splat(R::splat(0.0));
     let mut invalid = 0;
-    let mut kept = [0u16; CHUNK];
+    let mut kept = [0u16; 2 * MAX_LANES];
     let mut scratch = Scratch::new();
     for chunk in (0..count).step_by(CHUNK) {
         let end = (chunk + CHUNK).min(count);
-        // First pass: the invalid elements, and those that may reflect (a conservative test of
-        // the signs of n·l and n·v in f32, a few operations per element).
+        // A vector whose lanes mostly may reflect (a conservative test of the signs of n·l and
+        // n·v in f32, a few operations per element) is evaluated at once; of the others, the
+        // lanes that may reflect wait in `kept` and are evaluated gathered, a full vector at a
+        // time, after their vectors were set to zero.
         let mut kept_len = 0;
         for start in (chunk..end).step_by(R::LANES) {
             let [n, l, v] = directions.load::<R>(start, &mut scratch);
@@ -492,36 +495,37 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
             let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
             invalid += (!R::bits(valid) & lanes).count_ones() as usize;
             let mut maybe = R::bits(valid & may_reflect(n, l, v, two_sided)) & lanes;
+            if 4 * maybe.count_ones() >= 3 * lanes.count_ones() {
+                let value = eval_lanes(&material, &params, grey, [n, l, v]);
+                values.store(start, value, &mut scratch);
+                continue;
+            }
+            values.store(start, zero, &mut scratch);
             while maybe != 0 {
                 kept[kept_len] = (start - chunk + maybe.trailing_zeros() as usize) as u16;
                 kept_len += 1;
                 maybe &= maybe - 1;
             }
-        }
-        if 4 * kept_len >= 3 * (end - chunk) {
-            // Most elements reflect (light and view above the surface): evaluate in place.
-            for start in (chunk..end).step_by(R::LANES) {
-                let [n, l, v] = directions.load::<R>(start, &mut scratch);
-                let value = eval_lanes(&material, &params, grey, [n, l, v]);
-                values.store(start, value, &mut scratch);
-            }
-        } else {
-            // Most do not (lights behind the surface): zeros, then the others gathered.
-            for start in (chunk..end).step_by(R::LANES) {
-                values.store(start, zero, &mut scratch);
-            }
-            for part in kept[..kept_len].chunks(R::LANES) {
+            if kept_len >= R::LANES {
+                kept_len -= R::LANES;
+                let part = &kept[kept_len..kept_len + R::LANES];
                 let lanes = directions.load_at::<R>(chunk, part, &mut scratch);
                 let value = eval_lanes(&material, &params, grey, lanes);
                 values.store_at(chunk, part, value, &mut scratch);
             }
         }
+        if kept_len > 0 {
+            let part = &kept[..kept_len];
+            let lanes = directions.load_at::<R>(chunk, part, &mut scratch);
+            let value = eval_lanes(&material, &params, grey, lanes);
+            values.store_at(chunk, part, value, &mut scratch);
+        }
     }
     invalid
 }
 
-/// Elements the kernels take at a time: a first pass finds those that may reflect, and when
-/// they are few the second pass evaluates only them.
+/// Elements the kernels take at a time: the lanes that may reflect in vectors where few do wait
+/// for each other within a chunk.
 const CHUNK: usize = 256;
 
 /// The values of the elements `[n, l, v]`, one per lane; zero for lanes that do not reflect
