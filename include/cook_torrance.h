@@ -11,11 +11,11 @@
 /** Version of the library this header was generated with (from Cargo.toml). */
 #define COOK_TORRANCE_VERSION_MAJOR 0
 /** See COOK_TORRANCE_VERSION_MAJOR. */
-#define COOK_TORRANCE_VERSION_MINOR 1
+#define COOK_TORRANCE_VERSION_MINOR 2
 /** See COOK_TORRANCE_VERSION_MAJOR. */
 #define COOK_TORRANCE_VERSION_PATCH 0
 /** The version as a string literal. */
-#define COOK_TORRANCE_VERSION_STRING "0.1.0"
+#define COOK_TORRANCE_VERSION_STRING "0.2.0"
 
 /** Marks functions whose status result must not be ignored. */
 #if defined(__cplusplus) && __cplusplus >= 201703L
@@ -36,7 +36,7 @@
  * The version of the ABI described by this header; `cook_torrance_abi_version()` returns the
  * version of the library actually loaded.
  */
-#define COOK_TORRANCE_ABI_VERSION 1
+#define COOK_TORRANCE_ABI_VERSION 2
 
 /**
  * `(n·l)·[kd/π + ks·F·D·G/(4 (n·l)(n·v))]`, the energy-correct form (Walter et
@@ -108,6 +108,21 @@
  * `F = 1`, for energy tests and teaching.
  */
 #define COOK_TORRANCE_FRESNEL_ONE 3
+
+/**
+ * Single scattering, as in ABI 1. The default.
+ */
+#define COOK_TORRANCE_MULTISCATTER_NONE 0
+
+/**
+ * The lobe scaled by `1 + F_ms (1 − E(μ_o))/E(μ_o)` (Turquin 2019).
+ */
+#define COOK_TORRANCE_MULTISCATTER_SCALE 1
+
+/**
+ * An added reciprocal lobe (Kulla & Conty 2017).
+ */
+#define COOK_TORRANCE_MULTISCATTER_LOBE 2
 
 /**
  * The Lambertian lobe.
@@ -246,6 +261,17 @@ typedef struct cook_torrance_material {
      * Extinction coefficient per channel (conductors), >= 0. Default (0, 0, 0).
      */
     struct cook_torrance_rgb k;
+    /**
+     * `m` along the bitangent `n × t` (ABI 2), >= 0; 0 means isotropic (equal to
+     * `roughness`). With `roughness_y > 0`, `roughness` is `m` along the tangent `t`;
+     * anisotropic for Beckmann and GGX only. Default 0.
+     */
+    float roughness_y;
+    /**
+     * Energy compensation, a `COOK_TORRANCE_MULTISCATTER_*` value (Rust:
+     * `Multiscatter`; ABI 2). Default NONE.
+     */
+    uint32_t multiscatter;
 } cook_torrance_material;
 
 /**
@@ -455,8 +481,10 @@ cook_torrance_status cook_torrance_material_validate(const struct cook_torrance_
  * The result is 0 when `n·l <= 0` or `n·v <= 0` (after the two-sided flip); it is finite and
  * non-negative (an overflowing value saturates at `FLT_MAX`).
  *
- * Errors: NULL `m` or `out`; an invalid material; a zero or non-finite vector
- * (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+ * Errors: NULL `m` or `out`; an invalid material; a zero or non-finite vector, or an
+ * anisotropic material (`roughness_y` set and not equal to `roughness`: use
+ * `cook_torrance_eval_tangent`) (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written
+ * only on success.
  *
  * # Safety
  * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
@@ -485,6 +513,42 @@ cook_torrance_status cook_torrance_eval_terms(const struct cook_torrance_materia
                                               struct cook_torrance_terms *out);
 
 /**
+ * `cook_torrance_eval` with the tangent `t`: the frame of an anisotropic material, whose
+ * `roughness` is `m` along `t` and `roughness_y` along `n × t`. `t` is any vector not parallel
+ * to `n` (it is made orthogonal to `n` first); isotropic materials give the result of
+ * `cook_torrance_eval` within the accuracy bound.
+ *
+ * Errors: those of `cook_torrance_eval` (an anisotropic material is valid here), and a zero,
+ * non-finite or parallel `t` (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`).
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+ * `cook_torrance_rgb`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_eval_tangent(const struct cook_torrance_material *m,
+                                                struct cook_torrance_vec3 n,
+                                                struct cook_torrance_vec3 t,
+                                                struct cook_torrance_vec3 l,
+                                                struct cook_torrance_vec3 v,
+                                                struct cook_torrance_rgb *out);
+
+/**
+ * `cook_torrance_eval_terms` with the tangent `t`, as `cook_torrance_eval_tangent`.
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+ * `cook_torrance_terms`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_eval_terms_tangent(const struct cook_torrance_material *m,
+                                                      struct cook_torrance_vec3 n,
+                                                      struct cook_torrance_vec3 t,
+                                                      struct cook_torrance_vec3 l,
+                                                      struct cook_torrance_vec3 v,
+                                                      struct cook_torrance_terms *out);
+
+/**
  * Writes the Fresnel reflectance `F` of material `*m` (its `fresnel`, `eta` and `k`) at
  * `cos_theta`, the cosine between the direction and the micro-normal, to `*out`. It is the
  * weight of a mirror reflection (times `m->specular`): a renderer tracing reflection rays
@@ -511,8 +575,8 @@ cook_torrance_status cook_torrance_fresnel(const struct cook_torrance_material *
  *
  * An invalid element (zero or non-finite vector) gets (0, 0, 0), the others are still
  * evaluated, and the call returns `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` with the first bad
- * index in the last error. A NULL or misaligned pointer, an invalid material, or an `out`
- * overlapping an input writes nothing.
+ * index in the last error. A NULL or misaligned pointer, an invalid or anisotropic material
+ * (see `cook_torrance_eval_hits`), or an `out` overlapping an input writes nothing.
  *
  * # Safety
  * Each pointer is NULL or points to `count` readable (for `out`, writable) elements that no
@@ -580,8 +644,9 @@ cook_torrance_status cook_torrance_eval_batch_indexed(const struct cook_torrance
  * chosen, whatever `u0`. A sample below the surface, or a `v` below it, is a failed sample
  * (`pdf` 0, `weight` 0, `l` the unit normal): not an error.
  *
- * Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, or a `u` outside
- * [0, 1] (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+ * Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, a `u` outside
+ * [0, 1], or an anisotropic material (use `cook_torrance_sample_tangent`)
+ * (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
  *
  * # Safety
  * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
@@ -601,7 +666,8 @@ cook_torrance_status cook_torrance_sample(const struct cook_torrance_material *m
  * material `*m`, normal `n` and view direction `v`; 0 below the surface. It integrates to the
  * probability of a valid sample, which can be below 1.
  *
- * Errors: NULL `m` or `out`; invalid material; zero or non-finite `n`, `l` or `v`.
+ * Errors: NULL `m` or `out`; invalid material; zero or non-finite `n`, `l` or `v`; an
+ * anisotropic material (use `cook_torrance_pdf_tangent`).
  *
  * # Safety
  * `m` is NULL or points to a readable material; `out` is NULL or points to a writable float.
@@ -612,6 +678,49 @@ cook_torrance_status cook_torrance_pdf(const struct cook_torrance_material *m,
                                        struct cook_torrance_vec3 l,
                                        struct cook_torrance_vec3 v,
                                        float *out);
+
+/**
+ * `cook_torrance_sample` in the frame of the tangent `t` (any vector not parallel to `n`),
+ * which fixes the sampling frame even for an isotropic material: the frame of an anisotropic
+ * one (`roughness` along `t`, `roughness_y` along `n × t`), whose visible normals are sampled
+ * stretched (Heitz 2018 for GGX, Jakob 2014 for Beckmann, in the space of roughness 1).
+ * `out->pdf` is `cook_torrance_pdf_tangent(m, n, t, out->l, v)` and `out->weight`
+ * `cook_torrance_eval_tangent(…)/pdf`.
+ *
+ * Errors: those of `cook_torrance_sample` (an anisotropic material is valid here), and a
+ * zero, non-finite or parallel `t` (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`).
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+ * `cook_torrance_sample_result`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_sample_tangent(const struct cook_torrance_material *m,
+                                                  struct cook_torrance_vec3 n,
+                                                  struct cook_torrance_vec3 t,
+                                                  struct cook_torrance_vec3 v,
+                                                  float u0,
+                                                  float u1,
+                                                  float u2,
+                                                  struct cook_torrance_sample_result *out);
+
+/**
+ * `cook_torrance_pdf` in the frame of the tangent `t`: the density of
+ * `cook_torrance_sample_tangent`.
+ *
+ * Errors: those of `cook_torrance_pdf` (an anisotropic material is valid here), and a zero,
+ * non-finite or parallel `t`.
+ *
+ * # Safety
+ * `m` is NULL or points to a readable material; `out` is NULL or points to a writable float.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_pdf_tangent(const struct cook_torrance_material *m,
+                                               struct cook_torrance_vec3 n,
+                                               struct cook_torrance_vec3 t,
+                                               struct cook_torrance_vec3 l,
+                                               struct cook_torrance_vec3 v,
+                                               float *out);
 
 /**
  * `cook_torrance_sample` for `count` elements: `out[i]` samples `n[i]`, `v[i]` with the numbers

@@ -105,7 +105,7 @@ fn layouts_agree_with_the_c_compiler_and_the_contract() {
         ("cook_torrance_status", 4),
         ("cook_torrance_vec3", 12),
         ("cook_torrance_rgb", 12),
-        ("cook_torrance_material", 80),
+        ("cook_torrance_material", 88),
         ("cook_torrance_terms", 60),
         ("cook_torrance_sample_result", 32),
     ];
@@ -113,6 +113,10 @@ fn layouts_agree_with_the_c_compiler_and_the_contract() {
         assert_eq!(c[&format!("sizeof {name}")], size, "{name}");
     }
     assert_eq!(c["alignof cook_torrance_material"], 4);
+    // ABI 2 appends two fields: the 80 bytes of version 1 keep their offsets.
+    assert_eq!(c["offsetof cook_torrance_material.k"], 68);
+    assert_eq!(c["offsetof cook_torrance_material.roughness_y"], 80);
+    assert_eq!(c["offsetof cook_torrance_material.multiscatter"], 84);
     let ptr = size_of::<*const f32>();
     assert_eq!(c["sizeof cook_torrance_vec3_soa"], 3 * ptr);
     assert_eq!(c["sizeof cook_torrance_rgb_soa"], 3 * ptr);

@@ -64,6 +64,7 @@ fn material() -> impl Strategy<Value = Material> {
                 specular: ks,
                 eta: Vec3::new(eta.0, eta.1, eta.2),
                 k: Vec3::new(k.0, k.1, k.2),
+                ..Material::DEFAULT
             }
         },
     )

@@ -170,12 +170,12 @@ fn distributions_match_the_published_values() {
     for (m, deg, ggx, beckmann) in rows {
         let t = deg.to_radians();
         let (c, s2) = (t.cos() as f32, t.sin().powi(2) as f32);
-        let got = Distribution::Ggx.d(m, c, s2) as f64;
+        let got = Distribution::Ggx.d(m * m, c, s2) as f64;
         assert!(
             relative_error(got, ggx, 1e-30) < 2e-5,
             "GGX {m} {deg}: {got}"
         );
-        let got = Distribution::Beckmann.d(m, c, s2) as f64;
+        let got = Distribution::Beckmann.d(m * m, c, s2) as f64;
         if beckmann > 1e-30 {
             assert!(
                 relative_error(got, beckmann, 1e-30) < 2e-5,
@@ -186,7 +186,7 @@ fn distributions_match_the_published_values() {
         }
     }
     // Mitsuba's regression values for Beckmann, α = 0.1.
-    let d = |t: f64| Distribution::Beckmann.d(0.1, t.cos() as f32, t.sin().powi(2) as f32) as f64;
+    let d = |t: f64| Distribution::Beckmann.d(0.01, t.cos() as f32, t.sin().powi(2) as f32) as f64;
     assert!(relative_error(d(0.0), 31.830_987_9, 0.0) < 1e-6);
     assert!(relative_error(d(0.1), 11.867_091_18, 0.0) < 1e-5);
     // GGX with α = 1 is uniform: 1/π everywhere.
@@ -210,7 +210,7 @@ fn smith_g1_matches_the_published_values() {
     for (m, deg, ggx, beckmann) in rows {
         let t = deg.to_radians();
         let (c, s2) = (t.cos() as f32, t.sin().powi(2) as f32);
-        let g1 = |d: Distribution| 1.0 / (1.0 + d.lambda(m, c, s2) as f64);
+        let g1 = |d: Distribution| 1.0 / (1.0 + d.lambda(m * m, c, s2) as f64);
         assert!((g1(Distribution::Ggx) - ggx).abs() < 2e-6, "GGX {m} {deg}");
         assert!(
             (g1(Distribution::Beckmann) - beckmann).abs() < 2e-6,
@@ -227,7 +227,7 @@ fn normalization(d: Distribution, m: f32) -> f64 {
         if t >= PI / 2.0 {
             return 0.0;
         }
-        d.d(m, t.cos() as f32, t.sin().powi(2) as f32) as f64 * t.cos() * t.sin()
+        d.d(m * m, t.cos() as f32, t.sin().powi(2) as f32) as f64 * t.cos() * t.sin()
     };
     let mut sum = f(0.0) + f(PI / 2.0);
     for i in 1..steps {

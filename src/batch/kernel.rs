@@ -541,7 +541,7 @@ fn eval_lanes<R: Memory>(
     let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
     let reflects = valid & geometry.is_reflection();
     let geometry = geometry.or_normal_incidence(reflects);
-    let value = eval_reflection(material, params, &geometry, grey).total();
+    let value = eval_reflection(material, params, &geometry, None, grey).total();
     V3::select(reflects, value, V3::splat(R::splat(0.0)))
 }
 

@@ -2,7 +2,7 @@
 
 use super::error::{self, Failure, Place};
 use super::types::{cook_torrance_material, cook_torrance_status, cook_torrance_vec3};
-use crate::model::{Material, is_valid_direction};
+use crate::model::{Azimuths, Material, is_valid_direction};
 use glam::Vec3;
 use std::mem::size_of;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -186,4 +186,37 @@ pub(crate) fn material(raw: &cook_torrance_material, place: Place) -> Result<&Ma
     let m = unsafe { &*std::ptr::from_ref(raw).cast::<Material>() };
     m.validate().map_err(|e| Failure::Material(place, e))?;
     Ok(m)
+}
+
+/// [`material`], refused when anisotropic: the version 1 functions have no tangent, and the
+/// message names `instead`, the function that has one.
+pub(crate) fn isotropic_material<'a>(
+    raw: &'a cook_torrance_material,
+    place: Place,
+    instead: &'static str,
+) -> Result<&'a Material, Failure> {
+    let m = material(raw, place)?;
+    if m.is_anisotropic() {
+        return Err(Failure::Anisotropic {
+            material: place,
+            roughness: m.roughness,
+            roughness_y: m.roughness_y,
+            instead,
+        });
+    }
+    Ok(m)
+}
+
+/// `Failure::Direction` for a zero or non-finite `t`, `Failure::Argument` for one parallel to
+/// `n` (which must be valid).
+pub(crate) fn check_tangent(n: cook_torrance_vec3, t: cook_torrance_vec3) -> Result<(), Failure> {
+    check_directions(&[("t", t)])?;
+    if Azimuths::is_valid_tangent(n.into(), t.into()) {
+        Ok(())
+    } else {
+        Err(Failure::Argument(
+            "t",
+            "is parallel to n (within 1e-6 rad): no tangent frame",
+        ))
+    }
 }

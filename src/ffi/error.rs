@@ -33,6 +33,13 @@ pub(crate) enum Failure {
     },
     /// A material field out of range.
     Material(Place, MaterialError),
+    /// An anisotropic material given to a function without a tangent.
+    Anisotropic {
+        material: Place,
+        roughness: f32,
+        roughness_y: f32,
+        instead: &'static str,
+    },
     /// Any other invalid argument, described in full.
     Argument(&'static str, &'static str),
     /// A picture that cannot be written as asked (size, extension, exposure).
@@ -73,6 +80,7 @@ impl Failure {
             | Failure::Direction(_)
             | Failure::Elements(_)
             | Failure::Argument(..)
+            | Failure::Anisotropic { .. }
             | Failure::Picture(_) => cook_torrance_status::InvalidArgument,
             Failure::Io(_) => cook_torrance_status::Io,
         }
@@ -96,6 +104,16 @@ impl fmt::Display for Failure {
                 write!(f, "{material}{field} = {value} is not a known value")
             }
             Failure::Material(place, e) => write!(f, "{place}{e}"),
+            Failure::Anisotropic {
+                material,
+                roughness,
+                roughness_y,
+                instead,
+            } => write!(
+                f,
+                "{material}roughness_y = {roughness_y} differs from roughness = {roughness}: an \
+                 anisotropic material needs a tangent; call {instead}"
+            ),
             Failure::Argument(arg, what) => write!(f, "{arg} {what}"),
             Failure::Picture(e) | Failure::Io(e) => write!(f, "{e}"),
         }

@@ -1,8 +1,8 @@
 //! Evaluation: one direction pair, its factors, and the three batch layouts.
 
 use super::boundary::{
-    Span, check_directions, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span,
-    try_out, try_ref,
+    Span, check_directions, check_tangent, ensure_disjoint, ffi_boundary, isotropic_material,
+    material, slice, slice_mut, span, try_out, try_ref,
 };
 use super::error::{Failure, Place};
 use super::types::{
@@ -10,7 +10,7 @@ use super::types::{
     cook_torrance_terms, cook_torrance_vec3, cook_torrance_vec3_soa,
 };
 use crate::batch::{self, RgbSlicesMut, Vec3Slices};
-use crate::model::{self, Geometry, Material};
+use crate::model::{self, Azimuths, Geometry, Material};
 use glam::Vec3;
 use std::os::raw::c_float;
 
@@ -30,14 +30,36 @@ fn geometry(
     ))
 }
 
+/// The geometry of one call with a tangent, or the failure naming the first bad vector.
+fn geometry_tangent(
+    m: &Material,
+    n: cook_torrance_vec3,
+    t: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+) -> Result<(Geometry, Azimuths), Failure> {
+    check_directions(&[("n", n), ("l", l), ("v", v)])?;
+    check_tangent(n, t)?;
+    let w = |w: cook_torrance_vec3| Vec3::from(w).into();
+    Ok(Geometry::with_tangent_lanes(
+        w(n),
+        w(t),
+        w(l),
+        w(v),
+        m.two_sided(),
+    ))
+}
+
 /// Evaluates material `*m` for normal `n`, light direction `l` and view direction `v` and
 /// writes the reflected radiance per unit incident radiance (what a renderer multiplies a
 /// light's intensity by) to `*out`. The vectors share any frame and need not be unit length.
 /// The result is 0 when `n·l <= 0` or `n·v <= 0` (after the two-sided flip); it is finite and
 /// non-negative (an overflowing value saturates at `FLT_MAX`).
 ///
-/// Errors: NULL `m` or `out`; an invalid material; a zero or non-finite vector
-/// (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+/// Errors: NULL `m` or `out`; an invalid material; a zero or non-finite vector, or an
+/// anisotropic material (`roughness_y` set and not equal to `roughness`: use
+/// `cook_torrance_eval_tangent`) (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written
+/// only on success.
 ///
 /// # Safety
 /// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
@@ -52,9 +74,13 @@ pub unsafe extern "C" fn cook_torrance_eval(
     out: *mut cook_torrance_rgb,
 ) -> cook_torrance_status {
     ffi_boundary!("cook_torrance_eval", {
-        let m = material(try_ref!(m), Place::Single("m"))?;
+        let m = isotropic_material(
+            try_ref!(m),
+            Place::Single("m"),
+            "cook_torrance_eval_tangent",
+        )?;
         let out = try_out!(out);
-        let rgb = model::eval_geometry(m, &geometry(m, n, l, v)?).total();
+        let rgb = model::eval_geometry(m, &geometry(m, n, l, v)?, None).total();
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(rgb.into()) };
         Ok(())
@@ -77,9 +103,71 @@ pub unsafe extern "C" fn cook_torrance_eval_terms(
     out: *mut cook_torrance_terms,
 ) -> cook_torrance_status {
     ffi_boundary!("cook_torrance_eval_terms", {
+        let m = isotropic_material(
+            try_ref!(m),
+            Place::Single("m"),
+            "cook_torrance_eval_terms_tangent",
+        )?;
+        let out = try_out!(out);
+        let terms = model::eval_geometry(m, &geometry(m, n, l, v)?, None);
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(terms.into()) };
+        Ok(())
+    })
+}
+
+/// `cook_torrance_eval` with the tangent `t`: the frame of an anisotropic material, whose
+/// `roughness` is `m` along `t` and `roughness_y` along `n × t`. `t` is any vector not parallel
+/// to `n` (it is made orthogonal to `n` first); isotropic materials give the result of
+/// `cook_torrance_eval` within the accuracy bound.
+///
+/// Errors: those of `cook_torrance_eval` (an anisotropic material is valid here), and a zero,
+/// non-finite or parallel `t` (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`).
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_rgb`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval_tangent(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    t: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    out: *mut cook_torrance_rgb,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval_tangent", {
         let m = material(try_ref!(m), Place::Single("m"))?;
         let out = try_out!(out);
-        let terms = model::eval_geometry(m, &geometry(m, n, l, v)?);
+        let (geometry, azimuths) = geometry_tangent(m, n, t, l, v)?;
+        let rgb = model::eval_geometry(m, &geometry, Some(&azimuths)).total();
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(rgb.into()) };
+        Ok(())
+    })
+}
+
+/// `cook_torrance_eval_terms` with the tangent `t`, as `cook_torrance_eval_tangent`.
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_terms`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_eval_terms_tangent(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    t: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    out: *mut cook_torrance_terms,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_eval_terms_tangent", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        let (geometry, azimuths) = geometry_tangent(m, n, t, l, v)?;
+        let terms = model::eval_geometry(m, &geometry, Some(&azimuths));
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(terms.into()) };
         Ok(())
@@ -125,8 +213,8 @@ pub unsafe extern "C" fn cook_torrance_fresnel(
 ///
 /// An invalid element (zero or non-finite vector) gets (0, 0, 0), the others are still
 /// evaluated, and the call returns `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` with the first bad
-/// index in the last error. A NULL or misaligned pointer, an invalid material, or an `out`
-/// overlapping an input writes nothing.
+/// index in the last error. A NULL or misaligned pointer, an invalid or anisotropic material
+/// (see `cook_torrance_eval_hits`), or an `out` overlapping an input writes nothing.
 ///
 /// # Safety
 /// Each pointer is NULL or points to `count` readable (for `out`, writable) elements that no
@@ -145,7 +233,7 @@ pub unsafe extern "C" fn cook_torrance_eval_batch(
         if count == 0 {
             return Ok(());
         }
-        let m = material(try_ref!(m), Place::Single("m"))?;
+        let m = isotropic_material(try_ref!(m), Place::Single("m"), "cook_torrance_eval_hits")?;
         let inputs = [
             span(n, count, "n")?,
             span(l, count, "l")?,
@@ -232,7 +320,7 @@ pub unsafe extern "C" fn cook_torrance_eval_batch_soa(
         if count == 0 {
             return Ok(());
         }
-        let m = material(try_ref!(m), Place::Single("m"))?;
+        let m = isotropic_material(try_ref!(m), Place::Single("m"), "cook_torrance_eval_hits")?;
         let [nx, ny, nz] = soa_spans(&n, count, ["n.x", "n.y", "n.z"])?;
         let [lx, ly, lz] = soa_spans(&l, count, ["l.x", "l.y", "l.z"])?;
         let [vx, vy, vz] = soa_spans(&v, count, ["v.x", "v.y", "v.z"])?;
@@ -306,7 +394,7 @@ pub unsafe extern "C" fn cook_torrance_eval_batch_indexed(
             unsafe { slice(materials, material_count) }
         };
         for (i, raw) in raw_materials.iter().enumerate() {
-            material(raw, Place::Indexed(i))?;
+            isotropic_material(raw, Place::Indexed(i), "cook_torrance_eval_hits")?;
         }
         // SAFETY: every material was validated above, and `Material` has the layout of
         // `cook_torrance_material` (see `boundary::material`).

@@ -1,8 +1,8 @@
 //! Importance sampling and its density.
 
 use super::boundary::{
-    Span, check_directions, ensure_disjoint, ffi_boundary, material, slice, slice_mut, span,
-    try_out, try_ref,
+    Span, check_directions, check_tangent, ensure_disjoint, ffi_boundary, isotropic_material,
+    material, slice, slice_mut, span, try_out, try_ref,
 };
 use super::error::{Failure, Place};
 use super::types::{
@@ -27,8 +27,9 @@ use std::os::raw::c_float;
 /// chosen, whatever `u0`. A sample below the surface, or a `v` below it, is a failed sample
 /// (`pdf` 0, `weight` 0, `l` the unit normal): not an error.
 ///
-/// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, or a `u` outside
-/// [0, 1] (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
+/// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n` or `v`, a `u` outside
+/// [0, 1], or an anisotropic material (use `cook_torrance_sample_tangent`)
+/// (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `*out` is written only on success.
 ///
 /// # Safety
 /// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
@@ -45,7 +46,11 @@ pub unsafe extern "C" fn cook_torrance_sample(
     out: *mut cook_torrance_sample_result,
 ) -> cook_torrance_status {
     ffi_boundary!("cook_torrance_sample", {
-        let m = material(try_ref!(m), Place::Single("m"))?;
+        let m = isotropic_material(
+            try_ref!(m),
+            Place::Single("m"),
+            "cook_torrance_sample_tangent",
+        )?;
         let out = try_out!(out);
         check_directions(&[("n", n), ("v", v)])?;
         if !model::is_valid_u([u0, u1, u2]) {
@@ -62,7 +67,8 @@ pub unsafe extern "C" fn cook_torrance_sample(
 /// material `*m`, normal `n` and view direction `v`; 0 below the surface. It integrates to the
 /// probability of a valid sample, which can be below 1.
 ///
-/// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n`, `l` or `v`.
+/// Errors: NULL `m` or `out`; invalid material; zero or non-finite `n`, `l` or `v`; an
+/// anisotropic material (use `cook_torrance_pdf_tangent`).
 ///
 /// # Safety
 /// `m` is NULL or points to a readable material; `out` is NULL or points to a writable float.
@@ -76,10 +82,80 @@ pub unsafe extern "C" fn cook_torrance_pdf(
     out: *mut c_float,
 ) -> cook_torrance_status {
     ffi_boundary!("cook_torrance_pdf", {
-        let m = material(try_ref!(m), Place::Single("m"))?;
+        let m = isotropic_material(try_ref!(m), Place::Single("m"), "cook_torrance_pdf_tangent")?;
         let out = try_out!(out);
         check_directions(&[("n", n), ("l", l), ("v", v)])?;
         let p = model::pdf(m, n.into(), l.into(), v.into());
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(p) };
+        Ok(())
+    })
+}
+
+/// `cook_torrance_sample` in the frame of the tangent `t` (any vector not parallel to `n`),
+/// which fixes the sampling frame even for an isotropic material: the frame of an anisotropic
+/// one (`roughness` along `t`, `roughness_y` along `n × t`), whose visible normals are sampled
+/// stretched (Heitz 2018 for GGX, Jakob 2014 for Beckmann, in the space of roughness 1).
+/// `out->pdf` is `cook_torrance_pdf_tangent(m, n, t, out->l, v)` and `out->weight`
+/// `cook_torrance_eval_tangent(…)/pdf`.
+///
+/// Errors: those of `cook_torrance_sample` (an anisotropic material is valid here), and a
+/// zero, non-finite or parallel `t` (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`).
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable
+/// `cook_torrance_sample_result`.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_sample_tangent(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    t: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    u0: c_float,
+    u1: c_float,
+    u2: c_float,
+    out: *mut cook_torrance_sample_result,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_sample_tangent", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        check_directions(&[("n", n), ("v", v)])?;
+        check_tangent(n, t)?;
+        if !model::is_valid_u([u0, u1, u2]) {
+            return Err(Failure::Argument("u0, u1, u2", "must each be in [0, 1]"));
+        }
+        let s = model::sample_tangent(m, n.into(), t.into(), v.into(), [u0, u1, u2]);
+        // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
+        unsafe { out.write(s.into()) };
+        Ok(())
+    })
+}
+
+/// `cook_torrance_pdf` in the frame of the tangent `t`: the density of
+/// `cook_torrance_sample_tangent`.
+///
+/// Errors: those of `cook_torrance_pdf` (an anisotropic material is valid here), and a zero,
+/// non-finite or parallel `t`.
+///
+/// # Safety
+/// `m` is NULL or points to a readable material; `out` is NULL or points to a writable float.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cook_torrance_pdf_tangent(
+    m: *const cook_torrance_material,
+    n: cook_torrance_vec3,
+    t: cook_torrance_vec3,
+    l: cook_torrance_vec3,
+    v: cook_torrance_vec3,
+    out: *mut c_float,
+) -> cook_torrance_status {
+    ffi_boundary!("cook_torrance_pdf_tangent", {
+        let m = material(try_ref!(m), Place::Single("m"))?;
+        let out = try_out!(out);
+        check_directions(&[("n", n), ("l", l), ("v", v)])?;
+        check_tangent(n, t)?;
+        let p = model::pdf_tangent(m, n.into(), t.into(), l.into(), v.into());
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(p) };
         Ok(())
@@ -110,7 +186,7 @@ pub unsafe extern "C" fn cook_torrance_sample_batch(
         if count == 0 {
             return Ok(());
         }
-        let m = material(try_ref!(m), Place::Single("m"))?;
+        let m = isotropic_material(try_ref!(m), Place::Single("m"), "cook_torrance_sample_hits")?;
         let u_count = count.checked_mul(3).ok_or(Failure::TooLarge("u"))?;
         let inputs: [Span; 3] = [
             span(n, count, "n")?,

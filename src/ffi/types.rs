@@ -1,8 +1,8 @@
 //! The plain-data types and constants of the C ABI.
 
 use crate::model::{
-    Distribution, Flags, Form, Fresnel, Lobe, Masking, Material, Sample, Terms, abi_enums,
-    material_fields,
+    Distribution, Flags, Form, Fresnel, Lobe, Masking, Material, Multiscatter, Sample, Terms,
+    abi_enums, material_fields,
 };
 use glam::Vec3;
 use std::mem::{align_of, offset_of, size_of};
@@ -55,7 +55,7 @@ const _: () = assert!(Flags::TWO_SIDED.bits() == COOK_TORRANCE_FLAG_TWO_SIDED);
 
 /// The version of the ABI described by this header; `cook_torrance_abi_version()` returns the
 /// version of the library actually loaded.
-pub const COOK_TORRANCE_ABI_VERSION: u32 = 1;
+pub const COOK_TORRANCE_ABI_VERSION: u32 = 2;
 
 /// A direction or position, 12 bytes.
 #[repr(C)]
@@ -304,7 +304,7 @@ macro_rules! assert_same_layout {
 assert_same_layout!(cook_torrance_vec3, Vec3, [x, y, z]);
 assert_same_layout!(cook_torrance_rgb, Vec3, []);
 assert_same_layout!(cook_torrance_sample_result, Sample, [l, weight, pdf, lobe]);
-const _: () = assert!(size_of::<cook_torrance_material>() == 80);
+const _: () = assert!(size_of::<cook_torrance_material>() == 88);
 const _: () = assert!(size_of::<cook_torrance_terms>() == 60);
 const _: () = assert!(size_of::<cook_torrance_sample_result>() == 32);
 

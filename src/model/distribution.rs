@@ -22,23 +22,22 @@ use std::f32::consts::{FRAC_1_PI, PI};
 /// `f32` precision (below 1e-10 of its peak for any clamped roughness).
 const MAX_BECKMANN_EXPONENT: f32 = 87.0;
 
-/// Blinn–Phong's exponent `e = 2/m² − 2` for roughness `m`, 0 for `m >= 1`.
+/// Blinn–Phong's exponent `e = 2/m² − 2` for the squared roughness `m2 = m²`, 0 for `m >= 1`.
 #[inline(always)]
 #[must_use]
-pub fn blinn_phong_exponent<R: Lanes>(m: R) -> R {
-    (R::splat(2.0) / sqr(m) - 2.0).max(R::splat(0.0))
+pub fn blinn_phong_exponent<R: Lanes>(m2: R) -> R {
+    (R::splat(2.0) / m2 - 2.0).max(R::splat(0.0))
 }
 
 impl Distribution {
-    /// `D_n(θ_m)` for roughness `m > 0`, given `cos θ_m > 0` and `sin²θ_m`.
+    /// `D_n(θ_m)` for the squared roughness `m2 = m² > 0`, given `cos θ_m > 0` and `sin²θ_m`.
     #[inline(always)]
     #[must_use]
-    pub fn d<R: Lanes>(self, m: R, cos_theta_m: R, sin2_theta_m: R) -> R {
+    pub fn d<R: Lanes>(self, m2: R, cos_theta_m: R, sin2_theta_m: R) -> R {
         let cos2_theta_m = sqr(cos_theta_m);
         match self {
             Distribution::Beckmann => {
                 // One division: r = 1/(m² cos²θ), tan²θ/m² = sin²θ·r, 1/(m² cos⁴θ) = m²r².
-                let m2 = sqr(m);
                 let r = (m2 * cos2_theta_m).recip();
                 let x = sin2_theta_m * r;
                 let d = exp(-x) * (m2 * sqr(r) * FRAC_1_PI);
@@ -46,12 +45,9 @@ impl Distribution {
                 R::select(x.lt(R::splat(MAX_BECKMANN_EXPONENT)), d, R::splat(0.0))
             }
             // cos⁴θ (m² + tan²θ)² = (m² cos²θ + sin²θ)²: no tangent, finite at the horizon.
-            Distribution::Ggx => {
-                let m2 = sqr(m);
-                m2 / (sqr(m2 * cos2_theta_m + sin2_theta_m) * PI)
-            }
+            Distribution::Ggx => m2 / (sqr(m2 * cos2_theta_m + sin2_theta_m) * PI),
             Distribution::BlinnPhong => {
-                let e = blinn_phong_exponent(m);
+                let e = blinn_phong_exponent(m2);
                 // cos^e amplifies the rounding of cos θ_m e-fold; near the peak take ln cos from
                 // sin², which keeps its relative precision there.
                 let ln_cos = R::select(
@@ -64,39 +60,39 @@ impl Distribution {
         }
     }
 
-    /// Smith's `Λ(θ)` for roughness `m > 0`, given `cos θ > 0` and `sin²θ`.
+    /// Smith's `Λ(θ)` for the squared roughness `m2 = m² > 0`, given `cos θ > 0` and `sin²θ`.
     #[inline(always)]
     #[must_use]
-    pub fn lambda<R: Lanes>(self, m: R, cos_theta: R, sin2_theta: R) -> R {
+    pub fn lambda<R: Lanes>(self, m2: R, cos_theta: R, sin2_theta: R) -> R {
+        let m2_sin2 = m2 * sin2_theta;
         match self {
-            Distribution::Beckmann => beckmann_lambda(m, cos_theta, sin2_theta),
+            Distribution::Beckmann => beckmann_lambda(m2_sin2, cos_theta),
             // (√(1 + m² tan²θ) − 1)/2 rewritten without the cancellation near θ = 0:
             // m² sin²θ / (2 cos θ (√(cos²θ + m² sin²θ) + cos θ)).
             Distribution::Ggx => {
-                let m2_sin2 = sqr(m) * sin2_theta;
                 m2_sin2 / (cos_theta * 2.0 * ((sqr(cos_theta) + m2_sin2).sqrt() + cos_theta))
             }
             Distribution::BlinnPhong => {
-                let m_beckmann = (R::splat(2.0) / (blinn_phong_exponent(m) + 2.0)).sqrt();
-                beckmann_lambda(m_beckmann, cos_theta, sin2_theta)
+                let m2_beckmann = R::splat(2.0) / (blinn_phong_exponent(m2) + 2.0);
+                beckmann_lambda(m2_beckmann * sin2_theta, cos_theta)
             }
         }
     }
 }
 
 /// Beckmann's exact `Λ = (exp(−a²)/(a√π) − erfc(a))/2 = exp(−a²)(1/(a√π) − erfcx(a))/2`,
-/// `a = cos θ/(m sin θ)`, with one `exp` for both terms.
+/// `a = cos θ/(m sin θ)`, with one `exp` for both terms; given `m2_sin2 = m² sin²θ`.
 #[inline(always)]
-fn beckmann_lambda<R: Lanes>(m: R, cos_theta: R, sin2_theta: R) -> R {
+fn beckmann_lambda<R: Lanes>(m2_sin2: R, cos_theta: R) -> R {
     // One division for a and 1/a: r = 1/(m sin θ cos θ), a = cos²θ·r, 1/a = m² sin²θ·r. At
     // θ = 0 the floor keeps r finite: a is huge, 1/a = 0 and both terms vanish, as they should.
-    let r = (m * sin2_theta.sqrt() * cos_theta)
+    let r = (m2_sin2.sqrt() * cos_theta)
         .max(R::splat(f32::MIN_POSITIVE))
         .recip();
     // Beyond a = 1e4 the term e^{−a²} is 0 whatever a is; the limit keeps erfcx(a) ≈ 1/(a√π)
     // normal (at θ = 0, a ≈ 1e38 would make it subnormal, and slow).
     let a = (sqr(cos_theta) * r).min(R::splat(1e4));
-    let recip_a = sqr(m) * sin2_theta * r;
+    let recip_a = m2_sin2 * r;
     // Λ >= 0; the difference of two nearly equal tails can round below.
     exp(-a * a) * 0.5 * (recip_a * FRAC_1_SQRT_PI - erfcx(a)).max(R::splat(0.0))
 }

@@ -2,7 +2,7 @@
 //!
 //! The table `abi_enums!`: each enumeration with its documentation, and each value with its
 //! documentation, its Rust variant, its explicit value and its C constant's name. It generates
-//! the Rust enumerations here ([`Form`], [`Distribution`], [`Masking`], [`Fresnel`], [`Lobe`],
+//! the Rust enumerations here ([`Form`], [`Distribution`], [`Masking`], [`Fresnel`], [`Multiscatter`], [`Lobe`],
 //! each with `ALL` and `from_u32`), and, in `crate::ffi::types`, the `COOK_TORRANCE_*`
 //! constants of the header. A new value is one line of the table.
 
@@ -59,6 +59,17 @@ macro_rules! abi_enums {
                 Schlick = 2 => COOK_TORRANCE_FRESNEL_SCHLICK,
                 /// `F = 1`, for energy tests and teaching.
                 One = 3 => COOK_TORRANCE_FRESNEL_ONE,
+            }
+            /// Energy compensation of the specular lobes for light scattered more than once
+            /// between microfacets (ABI 2). Only `NONE` is evaluated by this version; the
+            /// others are part of the layout and are refused (`INVALID_MATERIAL`).
+            Multiscatter {
+                /// Single scattering, as in ABI 1. The default.
+                None = 0 => COOK_TORRANCE_MULTISCATTER_NONE,
+                /// The lobe scaled by `1 + F_ms (1 − E(μ_o))/E(μ_o)` (Turquin 2019).
+                Scale = 1 => COOK_TORRANCE_MULTISCATTER_SCALE,
+                /// An added reciprocal lobe (Kulla & Conty 2017).
+                Lobe = 2 => COOK_TORRANCE_MULTISCATTER_LOBE,
             }
             /// The lobe a sample was drawn from.
             Lobe {

@@ -10,8 +10,9 @@
 //! | TOG 1982 | `ks·F·D_n·G / (n·v)` | `kd (n·l)/π` | `π·D_n` |
 //! | lecture | `ks·F·(π/4)·D_n·G / (n·v)` | `kd (n·l)` | `(π/4)·D_n` |
 
+use super::anisotropy::Slopes;
 use super::fresnel::is_grey;
-use super::geometry::Geometry;
+use super::geometry::{Azimuths, Geometry};
 use super::material::{Form, Masking, Material};
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
@@ -52,11 +53,21 @@ impl Terms {
 /// The reflected radiance per unit incident radiance from `l` (the factor a renderer multiplies
 /// a light's intensity by), for normal `n`, light direction `l` and view direction `v` in any
 /// common frame, not necessarily unit length. Zero below the horizon and for zero or
-/// non-finite vectors. `material` must be valid ([`Material::validate`]).
+/// non-finite vectors. `material` must be valid ([`Material::validate`]); without a tangent
+/// every lobe is isotropic of `m = roughness` (see [`eval_tangent`]).
 #[inline(always)]
 #[must_use]
 pub fn eval(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
     eval_terms(material, n, l, v).total()
+}
+
+/// [`eval`] with the tangent `t` (any vector not parallel to `n`): the frame of an anisotropic
+/// material, whose `roughness` is `m` along `t` and `roughness_y` along `n × t`. Zero for
+/// zero or non-finite vectors and for `t` parallel to `n`.
+#[inline(always)]
+#[must_use]
+pub fn eval_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> Vec3 {
+    eval_terms_tangent(material, n, t, l, v).total()
 }
 
 /// The factors of [`eval`]. Below the horizon only the four cosines are set; for a zero or
@@ -65,26 +76,29 @@ pub fn eval(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> Vec3 {
 #[must_use]
 pub fn eval_terms(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> Terms {
     match Geometry::new(n, l, v, material.two_sided()) {
-        Some(geometry) => eval_geometry(material, &geometry),
+        Some(geometry) => eval_geometry(material, &geometry, None),
         None => Terms::default(),
     }
 }
 
-/// [`eval_terms`] for a geometry already computed.
+/// The factors of [`eval_tangent`], as [`eval_terms`].
 #[inline(always)]
 #[must_use]
-pub fn eval_geometry(material: &Material, geometry: &Geometry) -> Terms {
-    eval_geometry_channels(material, geometry, is_grey(material.eta, material.k))
+pub fn eval_terms_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> Terms {
+    match Geometry::with_tangent(n, t, l, v, material.two_sided()) {
+        Some((geometry, azimuths)) => eval_geometry(material, &geometry, Some(&azimuths)),
+        None => Terms::default(),
+    }
 }
 
-/// [`eval_geometry`], told whether `material`'s index is the same in the three channels (`grey ==
-/// is_grey(material.eta, material.k)`), as the batch kernels know once per batch.
+/// [`eval_terms`] for a geometry already computed, and the azimuths of the tangent frame if
+/// there is one (without, every lobe is isotropic of `m = roughness`).
 #[inline(always)]
 #[must_use]
-pub(crate) fn eval_geometry_channels(
+pub fn eval_geometry(
     material: &Material,
     geometry: &Geometry,
-    grey: bool,
+    azimuths: Option<&Azimuths>,
 ) -> Terms {
     let mut terms = Terms {
         n_dot_l: geometry.cos_theta_i,
@@ -96,7 +110,8 @@ pub(crate) fn eval_geometry_channels(
     if !geometry.is_reflection() {
         return terms;
     }
-    let reflection = eval_reflection(material, &Params::of(material), geometry, grey);
+    let grey = is_grey(material.eta, material.k);
+    let reflection = eval_reflection(material, &Params::of(material), geometry, azimuths, grey);
     terms.d = reflection.d;
     terms.g = reflection.g;
     terms.f = reflection.f.to_vec3();
@@ -109,8 +124,10 @@ pub(crate) fn eval_geometry_channels(
 /// one per lane; the rest of the material is shared.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Params<R> {
-    /// The first lobe's roughness.
+    /// The first lobe's roughness (along the tangent).
     pub roughness: R,
+    /// The first lobe's roughness along the bitangent: `roughness` when isotropic.
+    pub roughness_y: R,
     /// The second lobe's roughness (used when the material's `weight2` is not 0).
     pub roughness2: R,
     /// Lambertian albedo per channel.
@@ -125,10 +142,20 @@ impl<R: Lanes> Params<R> {
     pub fn of(material: &Material) -> Self {
         Self {
             roughness: R::splat(material.roughness),
+            roughness_y: R::splat(material.roughness_along_bitangent()),
             roughness2: R::splat(material.roughness2),
             diffuse: V3::splat_vec3(material.diffuse),
             specular: V3::splat_vec3(material.specular),
         }
+    }
+    /// `[(m_x, m_y)]` of the two lobes: the second keeps the first one's aspect.
+    #[inline(always)]
+    pub fn lobe_roughnesses(&self) -> [(R, R); 2] {
+        let roughness2_y = self.roughness2 * (self.roughness_y / self.roughness);
+        [
+            (self.roughness, self.roughness_y),
+            (self.roughness2, roughness2_y),
+        ]
     }
 }
 
@@ -157,7 +184,8 @@ impl<R: Lanes> Reflection<R> {
 }
 
 /// The model at a reflecting configuration (`geometry.is_reflection()` in every lane), with the
-/// enumerations, lobe weight and index of `material` and the parameters `params`; `grey ==
+/// enumerations, lobe weight and index of `material` and the parameters `params`, anisotropic
+/// with `azimuths` (else every lobe is isotropic of `params.roughness`); `grey ==
 /// is_grey(material.eta, material.k)`.
 #[inline(always)]
 #[must_use]
@@ -165,6 +193,7 @@ pub(crate) fn eval_reflection<R: Lanes>(
     material: &Material,
     params: &Params<R>,
     geometry: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
     grey: bool,
 ) -> Reflection<R> {
     let (d_scale, specular_scale, diffuse_scale) = match material.form {
@@ -172,7 +201,7 @@ pub(crate) fn eval_reflection<R: Lanes>(
         Form::Tog1982 => (PI, 1.0, FRAC_1_PI),
         Form::Lecture => (FRAC_PI_4, FRAC_PI_4, 1.0),
     };
-    let lobes = Lobes::new(material, params, geometry);
+    let lobes = Lobes::new(material, params, geometry, azimuths);
     let f = material.fresnel.eval_channels(
         geometry.cos_theta_d,
         geometry.cos_theta_d_lo,
@@ -202,8 +231,14 @@ struct Lobes<R> {
 
 impl<R: Lanes> Lobes<R> {
     #[inline(always)]
-    fn new(material: &Material, params: &Params<R>, geometry: &Geometry<R>) -> Self {
-        let (d1, g1) = lobe(material, params.roughness, geometry);
+    fn new(
+        material: &Material,
+        params: &Params<R>,
+        geometry: &Geometry<R>,
+        azimuths: Option<&Azimuths<R>>,
+    ) -> Self {
+        let [(m1_x, m1_y), (m2_x, m2_y)] = params.lobe_roughnesses();
+        let (d1, g1) = lobe(material, m1_x, m1_y, geometry, azimuths);
         if material.weight2 == 0.0 {
             // roughness2 need not be valid when the second lobe is off.
             return Self {
@@ -212,7 +247,7 @@ impl<R: Lanes> Lobes<R> {
                 dg: d1 * g1,
             };
         }
-        let (d2, g2) = lobe(material, params.roughness2, geometry);
+        let (d2, g2) = lobe(material, m2_x, m2_y, geometry, azimuths);
         let (w1, w2) = (1.0 - material.weight2, material.weight2);
         let d = d1 * w1 + d2 * w2;
         let dg = d1 * w1 * g1 + d2 * w2 * g2;
@@ -225,14 +260,37 @@ impl<R: Lanes> Lobes<R> {
     }
 }
 
-/// `(D_n, G)` of one lobe of roughness `roughness`.
+/// `(D_n, G)` of one lobe of roughness `m_x` along the tangent and `m_y` along the bitangent
+/// (only `m_x` without `azimuths`).
 #[inline(always)]
-fn lobe<R: Lanes>(material: &Material, roughness: R, geometry: &Geometry<R>) -> (R, R) {
-    let m = Material::evaluated_roughness(roughness);
+fn lobe<R: Lanes>(
+    material: &Material,
+    m_x: R,
+    m_y: R,
+    geometry: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
+) -> (R, R) {
+    let slopes = lobe_slopes(m_x, m_y, azimuths);
     let d = material
         .distribution
-        .d(m, geometry.cos_theta_m, geometry.sin2_theta_m);
-    (d, material.masking.g(material.distribution, m, geometry))
+        .d(slopes.m2_m, geometry.cos_theta_m, geometry.sin2_theta_m)
+        * slopes.d_scale;
+    (
+        d,
+        material.masking.g(material.distribution, &slopes, geometry),
+    )
+}
+
+/// The [`Slopes`] of a lobe of roughness `m_x` along the tangent and `m_y` along the
+/// bitangent, each clamped as [`Material::evaluated_roughness`]; isotropic of `m_x` without
+/// `azimuths`.
+#[inline(always)]
+pub(crate) fn lobe_slopes<R: Lanes>(m_x: R, m_y: R, azimuths: Option<&Azimuths<R>>) -> Slopes<R> {
+    let m_x = Material::evaluated_roughness(m_x);
+    match azimuths {
+        Some(azimuths) => Slopes::new(m_x, Material::evaluated_roughness(m_y), azimuths),
+        None => Slopes::isotropic(m_x),
+    }
 }
 
 /// Results that would overflow `f32` saturate at `f32::MAX`: never infinite.

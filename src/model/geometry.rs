@@ -62,6 +62,25 @@ impl Geometry {
         valid.then(|| Self::from_directions(n, l, v, two_sided))
     }
 
+    /// [`Geometry::new`] with the [`Azimuths`] of the tangent `t`. `None` when a vector is
+    /// zero or not finite, or `t` is parallel to `n` ([`Azimuths::is_valid_tangent`]).
+    #[inline(always)]
+    #[must_use]
+    pub fn with_tangent(
+        n: Vec3,
+        t: Vec3,
+        l: Vec3,
+        v: Vec3,
+        two_sided: bool,
+    ) -> Option<(Self, Azimuths)> {
+        let valid = is_valid_direction(n)
+            && is_valid_direction(t)
+            && is_valid_direction(l)
+            && is_valid_direction(v)
+            && Azimuths::is_valid_tangent(n, t);
+        valid.then(|| Self::with_tangent_lanes(n.into(), t.into(), l.into(), v.into(), two_sided))
+    }
+
     /// [`Geometry::new`] without the validity check: zero or non-finite vectors give
     /// meaningless (NaN) values.
     #[inline(always)]
@@ -76,7 +95,35 @@ impl<R: Lanes> Geometry<R> {
     #[inline(always)]
     #[must_use]
     pub fn from_lanes(n: V3<R>, l: V3<R>, v: V3<R>, two_sided: bool) -> Self {
+        Self::from_wide(widen(n), widen(l), widen(v), two_sided).0
+    }
+
+    /// [`Geometry::from_lanes`] and the [`Azimuths`] of the tangent frame of `t` (any vector
+    /// not parallel to `n`; else [`Azimuths::sin2_theta_t`] is 0 and the azimuths meaningless).
+    #[inline(always)]
+    #[must_use]
+    pub fn with_tangent_lanes(
+        n: V3<R>,
+        t: V3<R>,
+        l: V3<R>,
+        v: V3<R>,
+        two_sided: bool,
+    ) -> (Self, Azimuths<R>) {
         let (n, l, v) = (widen(n), widen(l), widen(v));
+        let (geometry, [r_n, r_l, r_v]) = Self::from_wide(n, l, v, two_sided);
+        let azimuths = Azimuths::from_wide(scale(n, r_n), widen(t), scale(l, r_l), scale(v, r_v));
+        (geometry, azimuths)
+    }
+
+    /// The geometry of the f64 vectors `n`, `l`, `v` (f32 values), and their reciprocal
+    /// lengths.
+    #[inline(always)]
+    fn from_wide(
+        n: V3<R::Wide>,
+        l: V3<R::Wide>,
+        v: V3<R::Wide>,
+        two_sided: bool,
+    ) -> (Self, [R::Wide; 3]) {
         let splat = <R::Wide as WideLanes>::splat;
         // Products of f32 values are exact in f64 and every finite f32 vector squares without
         // overflow or underflow there; the dots are summed without error ([`exact_dot`]), so a
@@ -127,7 +174,7 @@ impl<R: Lanes> Geometry<R> {
             R::Wide::select(has_half, cos_theta_d, splat(0.0)),
         );
         let cos_theta_d32 = cos_theta_d.narrow();
-        Self {
+        let geometry = Self {
             cos_theta_i: cos_theta_i.narrow(),
             cos_theta_o: cos_theta_o.narrow(),
             cos_theta_m: cos_theta_m.narrow(),
@@ -136,7 +183,8 @@ impl<R: Lanes> Geometry<R> {
             sin2_theta_i: sin2(cos_theta_i),
             sin2_theta_o: sin2(cos_theta_o),
             sin2_theta_m: R::Wide::select(has_half, sin2_wide(cos_theta_m), splat(1.0)).narrow(),
-        }
+        };
+        (geometry, [r_n, r_l, r_v])
     }
 
     /// Whether the configuration reflects: `l` and `v` above the surface and a half vector
@@ -170,6 +218,93 @@ impl<R: Lanes> Geometry<R> {
             sin2_theta_m: R::select(mask, self.sin2_theta_m, zero),
         }
     }
+}
+
+/// The azimuths of `l` (`φ_i`), `v` (`φ_o`) and the half vector (`φ_m`) in the tangent frame
+/// of an anisotropic lobe: `x` along the tangent `t` made orthogonal to `n`, `y = n × x` (the
+/// sign of `y`, and so the two-sided flip, does not matter: only squares enter the formulas).
+/// Each `cos²φ` and `sin²φ` is formed from the direction's two components in the tangent
+/// plane, computed in f64, so both keep their relative precision; a direction along `n` has no
+/// azimuth and gets `cos²φ = 1, sin²φ = 0`. One configuration per lane of `R`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Azimuths<R = f32> {
+    /// `sin²` of the angle between `n` and `t`: 0 when they are parallel (no frame).
+    pub sin2_theta_t: R,
+    /// `cos²φ_i`.
+    pub cos2_phi_i: R,
+    /// `sin²φ_i`.
+    pub sin2_phi_i: R,
+    /// `cos²φ_o`.
+    pub cos2_phi_o: R,
+    /// `sin²φ_o`.
+    pub sin2_phi_o: R,
+    /// `cos²φ_m`.
+    pub cos2_phi_m: R,
+    /// `sin²φ_m`.
+    pub sin2_phi_m: R,
+}
+
+impl Azimuths {
+    /// Below this `sin²` of the angle between `n` and `t` (an angle of 1e-6 rad), the tangent
+    /// counts as parallel to `n`: the frame would depend on the last bits of the input.
+    pub const MIN_SIN2_THETA_T: f32 = 1e-12;
+
+    /// Whether `t` is a valid tangent for the normal `n` (both valid directions): not parallel
+    /// to it.
+    #[inline]
+    #[must_use]
+    pub fn is_valid_tangent(n: Vec3, t: Vec3) -> bool {
+        let n = widen(V3::from(n));
+        let n = scale(n, length_squared(n).recip_sqrt());
+        Self::from_wide(n, widen(V3::from(t)), n, n).sin2_theta_t >= Self::MIN_SIN2_THETA_T
+    }
+}
+
+impl<R: Lanes> Azimuths<R> {
+    /// The azimuths of the unit vectors `n̂`, `l̂`, `v̂` for the tangent `t` (f64 lanes).
+    #[inline(always)]
+    fn from_wide(n: V3<R::Wide>, t: V3<R::Wide>, l: V3<R::Wide>, v: V3<R::Wide>) -> Self {
+        let t = scale(t, length_squared(t).recip_sqrt());
+        // y = n̂ × t̂ and x = y × n̂ both have the length sin θ_t: a direction's components
+        // along them are its components in the frame scaled alike, which a ratio ignores.
+        let y = cross(n, t);
+        let x = cross(y, n);
+        let [cos2_phi_i, sin2_phi_i] = azimuth(dot(l, x), dot(l, y));
+        let [cos2_phi_o, sin2_phi_o] = azimuth(dot(v, x), dot(v, y));
+        // The half vector l̂ + v̂, unnormalized.
+        let [cos2_phi_m, sin2_phi_m] = azimuth(dot(l, x) + dot(v, x), dot(l, y) + dot(v, y));
+        Self {
+            sin2_theta_t: length_squared(y).narrow(),
+            cos2_phi_i,
+            sin2_phi_i,
+            cos2_phi_o,
+            sin2_phi_o,
+            cos2_phi_m,
+            sin2_phi_m,
+        }
+    }
+}
+
+/// `[cos²φ, sin²φ]` of a direction whose components in the tangent plane are proportional to
+/// `(x, y)`; `[1, 0]` when both are 0.
+#[inline(always)]
+fn azimuth<W: WideLanes>(x: W, y: W) -> [W::Narrow; 2] {
+    let (x2, y2) = (x * x, y * y);
+    let r2 = x2 + y2;
+    let has_azimuth = W::splat(0.0).lt(r2);
+    // 1/r² as the square of a reciprocal square root (no division); the floor keeps the
+    // unused lanes finite.
+    let recip = sqr64(r2.max(W::splat(f64::MIN_POSITIVE)).recip_sqrt());
+    [
+        W::select(has_azimuth, x2 * recip, W::splat(1.0)).narrow(),
+        W::select(has_azimuth, y2 * recip, W::splat(0.0)).narrow(),
+    ]
+}
+
+/// Each component of `w` times `s`.
+#[inline(always)]
+fn scale<W: WideLanes>(w: V3<W>, s: W) -> V3<W> {
+    V3::new(w.x * s, w.y * s, w.z * s)
 }
 
 /// Each component in f64.

@@ -6,16 +6,22 @@
 //!   Masking-Shadowing Function in Microfacet-Based BRDFs", eq. 99), with the `Λ` of the
 //!   distribution.
 
+use super::anisotropy::Slopes;
 use super::geometry::Geometry;
 use super::material::{Distribution, Masking};
 use crate::lanes::Lanes;
 
 impl Masking {
     /// `G` for a reflecting configuration (`geometry.is_reflection()`), distribution
-    /// `distribution` with roughness `m` (only Smith depends on them).
+    /// `distribution` with the lobe's `slopes` (only Smith depends on them).
     #[inline(always)]
     #[must_use]
-    pub fn g<R: Lanes>(self, distribution: Distribution, m: R, geometry: &Geometry<R>) -> R {
+    pub(crate) fn g<R: Lanes>(
+        self,
+        distribution: Distribution,
+        slopes: &Slopes<R>,
+        geometry: &Geometry<R>,
+    ) -> R {
         match self {
             Masking::VCavity => {
                 let k = geometry.cos_theta_m * 2.0 / geometry.cos_theta_d;
@@ -24,8 +30,10 @@ impl Masking {
                     .min(R::splat(1.0))
             }
             Masking::Smith => {
-                let lambda_o = distribution.lambda(m, geometry.cos_theta_o, geometry.sin2_theta_o);
-                let lambda_i = distribution.lambda(m, geometry.cos_theta_i, geometry.sin2_theta_i);
+                let lambda_o =
+                    distribution.lambda(slopes.m2_o, geometry.cos_theta_o, geometry.sin2_theta_o);
+                let lambda_i =
+                    distribution.lambda(slopes.m2_i, geometry.cos_theta_i, geometry.sin2_theta_i);
                 (R::splat(1.0) + lambda_o + lambda_i).recip()
             }
         }

@@ -7,7 +7,7 @@
 //! conversion, its layout assertions and the enumeration checks that run before a C material is
 //! seen as a [`Material`]. So a value of this type always holds known enum values.
 
-pub use super::enums::{Distribution, Form, Fresnel, Masking};
+pub use super::enums::{Distribution, Form, Fresnel, Masking, Multiscatter};
 use glam::Vec3;
 use std::fmt;
 use std::mem::offset_of;
@@ -90,6 +90,13 @@ macro_rules! material_fields {
             eta: Vec3 [Rgb],
             /// Extinction coefficient per channel (conductors), >= 0. Default (0, 0, 0).
             k: Vec3 [Rgb],
+            /// `m` along the bitangent `n × t` (ABI 2), >= 0; 0 means isotropic (equal to
+            /// `roughness`). With `roughness_y > 0`, `roughness` is `m` along the tangent `t`;
+            /// anisotropic for Beckmann and GGX only. Default 0.
+            roughness_y: f32 [Float],
+            /// Energy compensation, a `COOK_TORRANCE_MULTISCATTER_*` value (Rust:
+            /// `Multiscatter`; ABI 2). Default NONE.
+            multiscatter: Multiscatter [Enum],
         }
     };
 }
@@ -172,6 +179,8 @@ impl Material {
         specular: Vec3::ONE,
         eta: Vec3::splat(1.5),
         k: Vec3::ZERO,
+        roughness_y: 0.0,
+        multiscatter: Multiscatter::None,
     };
 
     /// Checks every numeric field against the ranges of the contract.
@@ -211,7 +220,28 @@ impl Material {
         check_rgb("diffuse", self.diffuse, |x| x >= 0.0, "must be >= 0")?;
         check_rgb("specular", self.specular, |x| x >= 0.0, "must be >= 0")?;
         check_rgb("eta", self.eta, |x| x > 0.0, "must be > 0")?;
-        check_rgb("k", self.k, |x| x >= 0.0, "must be >= 0")
+        check_rgb("k", self.k, |x| x >= 0.0, "must be >= 0")?;
+        check_scalar(
+            "roughness_y",
+            self.roughness_y,
+            |x| x >= 0.0,
+            "must be >= 0",
+        )?;
+        if self.distribution == Distribution::BlinnPhong {
+            check_scalar(
+                "roughness_y",
+                self.roughness_y,
+                |_| !self.is_anisotropic(),
+                "must be 0 or equal to roughness with BLINN_PHONG (anisotropy is defined for \
+                 BECKMANN and GGX)",
+            )?;
+        }
+        check_scalar(
+            "multiscatter",
+            self.multiscatter as u32 as f32,
+            |_| self.multiscatter == Multiscatter::None,
+            "must be NONE: SCALE and LOBE are not implemented by this version",
+        )
     }
 
     /// Whether [`Material::validate`] succeeds, in a few branch-free comparisons (every one
@@ -236,6 +266,28 @@ impl Material {
             & all(self.specular, non_negative)
             & all(self.eta, positive)
             & all(self.k, non_negative)
+            & non_negative(self.roughness_y)
+            & !(self.distribution == Distribution::BlinnPhong && self.is_anisotropic())
+            & (self.multiscatter == Multiscatter::None)
+    }
+
+    /// Whether the two roughnesses differ: `roughness_y > 0` and not equal to `roughness`.
+    /// Such a material needs a tangent.
+    #[inline]
+    #[must_use]
+    pub fn is_anisotropic(&self) -> bool {
+        self.roughness_y > 0.0 && self.roughness_y != self.roughness
+    }
+
+    /// `m` along the bitangent: `roughness_y`, or `roughness` when it is 0.
+    #[inline]
+    #[must_use]
+    pub fn roughness_along_bitangent(&self) -> f32 {
+        if self.roughness_y > 0.0 {
+            self.roughness_y
+        } else {
+            self.roughness
+        }
     }
 
     /// Whether [`Flags::TWO_SIDED`] is set.
@@ -344,7 +396,17 @@ mod tests {
             f32::INFINITY,
             -1e-40,
         ];
-        let setters: [fn(&mut Material, f32); 12] = [
+        let setters: [fn(&mut Material, f32); 15] = [
+            |m, x| {
+                if x > 1.0 {
+                    m.multiscatter = super::Multiscatter::Scale;
+                }
+            },
+            |m, x| m.roughness_y = x,
+            |m, x| {
+                m.distribution = super::Distribution::BlinnPhong;
+                m.roughness_y = x;
+            },
             |m, x| m.roughness = x,
             |m, x| m.roughness2 = x,
             |m, x| m.weight2 = x,

@@ -8,6 +8,7 @@
 //! called `material`; `m` is always a roughness (Cook & Torrance's symbol); the cosines of one
 //! configuration are its `geometry` ([`Geometry`]); `g` is the masking term `G`.
 
+pub(crate) mod anisotropy;
 pub mod distribution;
 pub mod enums;
 pub mod eval;
@@ -20,12 +21,13 @@ pub mod presets;
 pub mod sample;
 
 pub(crate) use enums::abi_enums;
-pub use eval::{Terms, eval, eval_geometry, eval_terms};
+pub use eval::{Terms, eval, eval_geometry, eval_tangent, eval_terms, eval_terms_tangent};
 pub use fresnel::is_grey;
-pub use geometry::{Geometry, is_valid_direction};
+pub use geometry::{Azimuths, Geometry, is_valid_direction};
 pub(crate) use material::material_fields;
 pub use material::{
     Distribution, Field, FieldKind, Flags, Form, Fresnel, Masking, Material, MaterialError,
+    Multiscatter,
 };
 pub use presets::{PRESETS, Preset};
-pub use sample::{Lobe, Sample, is_valid_u, pdf, sample};
+pub use sample::{Lobe, Sample, is_valid_u, pdf, pdf_tangent, sample, sample_tangent};

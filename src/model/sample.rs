@@ -18,9 +18,10 @@
 //! [`pdf`] is the exact solid-angle density of [`sample`], lobe choices included. It integrates
 //! to the probability that a sample is valid (lands above the surface), not necessarily 1.
 
+use super::anisotropy::Slopes;
 pub use super::enums::Lobe;
-use super::eval::eval;
-use super::geometry::{Geometry, cos_theta, is_valid_direction};
+use super::eval::{Params, eval_geometry, lobe_slopes};
+use super::geometry::{Azimuths, Geometry, cos_theta, is_valid_direction};
 use super::material::{Distribution, Masking, Material};
 use super::math::{FRAC_1_SQRT_PI, erfcx, sqr};
 use glam::Vec3;
@@ -72,16 +73,19 @@ fn samples_visible_normals(material: &Material) -> bool {
     material.masking == Masking::Smith && material.distribution != Distribution::BlinnPhong
 }
 
-/// The density of half vector directions of one specular lobe of roughness `m`.
-fn half_vector_pdf(material: &Material, m: f32, g: &Geometry) -> f32 {
-    let d = material.distribution.d(m, g.cos_theta_m, g.sin2_theta_m);
+/// The density of half vector directions of one specular lobe of `slopes`.
+fn half_vector_pdf(material: &Material, slopes: &Slopes<f32>, g: &Geometry) -> f32 {
+    let d = material
+        .distribution
+        .d(slopes.m2_m, g.cos_theta_m, g.sin2_theta_m)
+        * slopes.d_scale;
     if samples_visible_normals(material) {
         // D_v(h) = G1(v) max(0, v·h) D(h) / (n·v).
         let g1 = 1.0
             / (1.0
                 + material
                     .distribution
-                    .lambda(m, g.cos_theta_o, g.sin2_theta_o));
+                    .lambda(slopes.m2_o, g.cos_theta_o, g.sin2_theta_o));
         g1 * g.cos_theta_d * d / g.cos_theta_o
     } else {
         d * g.cos_theta_m
@@ -92,9 +96,24 @@ fn half_vector_pdf(material: &Material, m: f32, g: &Geometry) -> f32 {
 /// `n` (any lengths, any frame). Zero below the surface and for zero or non-finite vectors.
 #[must_use]
 pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
-    let Some(g) = Geometry::new(n, l, v, material.two_sided()) else {
-        return 0.0;
-    };
+    match Geometry::new(n, l, v, material.two_sided()) {
+        Some(g) => pdf_geometry(material, &g, None),
+        None => 0.0,
+    }
+}
+
+/// The density with which [`sample_tangent`] returns `l`: [`pdf`] in the frame of the tangent
+/// `t`. Zero also for `t` parallel to `n`.
+#[must_use]
+pub fn pdf_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> f32 {
+    match Geometry::with_tangent(n, t, l, v, material.two_sided()) {
+        Some((g, azimuths)) => pdf_geometry(material, &g, Some(&azimuths)),
+        None => 0.0,
+    }
+}
+
+/// [`pdf`] of a geometry, anisotropic with `azimuths`.
+fn pdf_geometry(material: &Material, g: &Geometry, azimuths: Option<&Azimuths>) -> f32 {
     if !(g.cos_theta_i > 0.0 && g.cos_theta_o > 0.0) {
         return 0.0;
     }
@@ -102,19 +121,10 @@ pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
     let diffuse = g.cos_theta_i * FRAC_1_PI;
     let specular = if g.is_reflection() {
         let w2 = material.weight2;
-        let mut p_h = (1.0 - w2)
-            * half_vector_pdf(
-                material,
-                Material::evaluated_roughness(material.roughness),
-                &g,
-            );
+        let [(m1_x, m1_y), (m2_x, m2_y)] = Params::of(material).lobe_roughnesses();
+        let mut p_h = (1.0 - w2) * half_vector_pdf(material, &lobe_slopes(m1_x, m1_y, azimuths), g);
         if w2 > 0.0 {
-            p_h += w2
-                * half_vector_pdf(
-                    material,
-                    Material::evaluated_roughness(material.roughness2),
-                    &g,
-                );
+            p_h += w2 * half_vector_pdf(material, &lobe_slopes(m2_x, m2_y, azimuths), g);
         }
         // dω_h / dω_l = 1 / (4 v·h).
         p_h / (4.0 * g.cos_theta_d)
@@ -139,17 +149,31 @@ fn frame(n: Vec3) -> (Vec3, Vec3) {
 /// Samples a direction `l` for view direction `v` and normal `n` (any lengths, any frame) with
 /// the numbers `u0`, `u1`, `u2` in [0, 1]. A sample below the surface, or for `v` below it,
 /// fails: `pdf` and `weight` are zero (and `l` is the unit normal). Otherwise `pdf` is
-/// [`pdf`]`(material, n, l, v)` and `weight` is [`eval`]`(material, n, l, v) / pdf`, at the
-/// caller's own `n` and `v`: the two agree for any lengths.
+/// [`pdf`]`(material, n, l, v)` and `weight` is [`eval`](super::eval())`(material, n, l, v) /
+/// pdf`, at the caller's own `n` and `v`: the two agree for any lengths.
 #[must_use]
 pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
+    sample_in_frame(material, n, None, v, u)
+}
+
+/// [`sample`] in the frame of the tangent `t` (any vector not parallel to `n`), which fixes the
+/// sampling frame even for an isotropic material: `pdf` is [`pdf_tangent`] and `weight`
+/// [`eval_tangent`](super::eval_tangent)` / pdf`. A zero, non-finite or parallel `t` fails.
+#[must_use]
+pub fn sample_tangent(material: &Material, n: Vec3, t: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
+    sample_in_frame(material, n, Some(t), v, u)
+}
+
+/// [`sample`] with the tangent `t`, or in a frame of `n`'s own without.
+fn sample_in_frame(material: &Material, n: Vec3, t: Option<Vec3>, v: Vec3, u: [f32; 3]) -> Sample {
     let failed = |n: Vec3, lobe| Sample {
         l: n,
         weight: Vec3::ZERO,
         pdf: 0.0,
         lobe,
     };
-    if !(is_valid_direction(n) && is_valid_direction(v)) {
+    let valid_tangent = t.is_none_or(|t| is_valid_direction(t) && Azimuths::is_valid_tangent(n, t));
+    if !(is_valid_direction(n) && is_valid_direction(v) && valid_tangent) {
         return failed(Vec3::Z, Lobe::Diffuse);
     }
     // The cosine at v exactly as `pdf`'s geometry computes it (the same bits), so that the
@@ -163,13 +187,15 @@ pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     };
     // Unit vectors from f64, where every f32 vector's length is representable: the frame does
     // not depend on the lengths of n and v (scaling them by a power of two changes no bit).
-    let unit = |w: Vec3| w.as_dvec3().normalize().as_vec3();
     let (n_hat, v_hat) = (sign * unit(n), unit(v));
     if cos_theta_o <= 0.0 {
         return failed(n_hat, Lobe::Diffuse);
     }
-    let (t, b) = frame(n_hat);
-    let wo = Vec3::new(t.dot(v_hat), b.dot(v_hat), cos_theta_o);
+    let (x, y) = match t {
+        Some(t) => tangent_frame(n_hat, t),
+        None => frame(n_hat),
+    };
+    let wo = Vec3::new(x.dot(v_hat), y.dot(v_hat), cos_theta_o);
     let p_d = diffuse_probability(material, cos_theta_o);
     // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with p_d = 1 included).
     let choose_diffuse = p_d >= 1.0 || (p_d > 0.0 && u[0] < p_d);
@@ -179,33 +205,58 @@ pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
         let u0 = (u[0] - p_d) / (1.0 - p_d);
         let w2 = material.weight2;
         let second = w2 >= 1.0 || (w2 > 0.0 && u0 >= 1.0 - w2);
-        let m = Material::evaluated_roughness(if second {
-            material.roughness2
-        } else {
-            material.roughness
-        });
+        let lobes = Params::of(material).lobe_roughnesses();
+        let (m_x, m_y) = lobes[usize::from(second)];
+        let (m_x, m_y) = (
+            Material::evaluated_roughness(m_x),
+            // Without a tangent every lobe is isotropic.
+            Material::evaluated_roughness(if t.is_some() { m_y } else { m_x }),
+        );
         let wm = if samples_visible_normals(material) {
-            visible_normal(material.distribution, m, wo, u[1], u[2])
+            visible_normal(material.distribution, m_x, m_y, wo, u[1], u[2])
         } else {
-            normal(material.distribution, m, u[1], u[2])
+            normal(material.distribution, m_x, m_y, u[1], u[2])
         };
         (2.0 * wo.dot(wm) * wm - wo, Lobe::Specular)
     };
     if wi.z.is_nan() || wi.z <= 0.0 {
         return failed(n_hat, lobe);
     }
-    let l = (t * wi.x + b * wi.y + n_hat * wi.z).normalize();
-    let p = pdf(material, n, l, v);
+    let l = (x * wi.x + y * wi.y + n_hat * wi.z).normalize();
+    let two_sided = material.two_sided();
+    let geometry = match t {
+        Some(t) => Geometry::with_tangent(n, t, l, v, two_sided).map(|(g, a)| (g, Some(a))),
+        None => Geometry::new(n, l, v, two_sided).map(|g| (g, None)),
+    };
+    let Some((geometry, azimuths)) = geometry else {
+        return failed(n_hat, lobe);
+    };
+    let azimuths = azimuths.as_ref();
+    let p = pdf_geometry(material, &geometry, azimuths);
     if p.is_nan() || p <= 0.0 {
         return failed(n_hat, lobe);
     }
-    let weight = (eval(material, n, l, v) / p).min(Vec3::splat(f32::MAX));
+    let value = eval_geometry(material, &geometry, azimuths).total();
+    let weight = (value / p).min(Vec3::splat(f32::MAX));
     Sample {
         l,
         weight,
         pdf: p,
         lobe,
     }
+}
+
+/// `w / |w|`, formed in f64.
+fn unit(w: Vec3) -> Vec3 {
+    w.as_dvec3().normalize().as_vec3()
+}
+
+/// The frame `(x, y)` of the unit `n` and the tangent `t`: `x` is `t` made orthogonal to `n`
+/// (in f64) and normalized, `y = n × x`.
+fn tangent_frame(n: Vec3, t: Vec3) -> (Vec3, Vec3) {
+    let (n64, t64) = (n.as_dvec3(), t.as_dvec3());
+    let x = (t64 - n64 * n64.dot(t64)).normalize().as_vec3();
+    (x, n.cross(x))
 }
 
 /// A cosine-distributed direction about `z`.
@@ -215,18 +266,24 @@ fn cosine_hemisphere(u1: f32, u2: f32) -> Vec3 {
     Vec3::new(r * c, r * s, (1.0 - u1).max(0.0).sqrt())
 }
 
-/// A micro-normal distributed as `D(h)(n·h)` about `z`.
-fn normal(d: Distribution, m: f32, u1: f32, u2: f32) -> Vec3 {
-    let cos_theta = match d {
-        // tan²θ = −m² ln(1 − u1) and m² u1/(1 − u1); u1 = 1 gives the horizon.
-        Distribution::Beckmann => 1.0 / (1.0 - sqr(m) * (-u1).ln_1p()).sqrt(),
-        Distribution::Ggx => 1.0 / (1.0 + sqr(m) * u1 / (1.0 - u1)).sqrt(),
+/// A micro-normal distributed as `D(h)(n·h)` about `z`, for the roughness `m_x` along `x` and
+/// `m_y` along `y` (Blinn–Phong: isotropic of `m_x`).
+fn normal(d: Distribution, m_x: f32, m_y: f32, u1: f32, u2: f32) -> Vec3 {
+    let phi = TAU * u2;
+    // tan²θ of roughness 1: −ln(1 − u1) and u1/(1 − u1); u1 = 1 gives the horizon.
+    let tan2_theta = match d {
+        Distribution::Beckmann => -(-u1).ln_1p(),
+        Distribution::Ggx => u1 / (1.0 - u1),
         // cos^(e+1)θ sinθ: cos θ = u1^(1/(e+2)).
         Distribution::BlinnPhong => {
-            u1.powf(1.0 / (super::distribution::blinn_phong_exponent(m) + 2.0))
+            let e = super::distribution::blinn_phong_exponent(sqr(m_x));
+            return spherical(u1.powf(1.0 / (e + 2.0)), phi);
         }
     };
-    spherical(cos_theta, TAU * u2)
+    // The slope of roughness 1, stretched by (m_x, m_y) (Heitz 2014, §5.3).
+    let tan_theta = tan2_theta.sqrt();
+    let (s, c) = phi.sin_cos();
+    Vec3::new(m_x * tan_theta * c, m_y * tan_theta * s, 1.0).normalize()
 }
 
 /// The unit vector with `cos θ` and azimuth `phi` about `z`.
@@ -236,10 +293,11 @@ fn spherical(cos_theta: f32, phi: f32) -> Vec3 {
     Vec3::new(sin_theta * c, sin_theta * s, cos_theta)
 }
 
-/// A micro-normal distributed as the visible normals seen from `wo` (local frame, `wo.z > 0`).
-fn visible_normal(d: Distribution, m: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
+/// A micro-normal distributed as the visible normals seen from `wo` (local frame, `wo.z > 0`),
+/// for the roughness `m_x` along `x` and `m_y` along `y`.
+fn visible_normal(d: Distribution, m_x: f32, m_y: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
     // Stretch to the configuration of roughness 1, sample there, unstretch.
-    let stretched = Vec3::new(m * wo.x, m * wo.y, wo.z).normalize();
+    let stretched = Vec3::new(m_x * wo.x, m_y * wo.y, wo.z).normalize();
     let wm = match d {
         Distribution::Ggx => ggx_visible_normal_unit(stretched, u1, u2),
         _ => {
@@ -247,7 +305,7 @@ fn visible_normal(d: Distribution, m: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
             Vec3::new(-sx, -sy, 1.0).normalize()
         }
     };
-    Vec3::new(m * wm.x, m * wm.y, wm.z.max(1e-6)).normalize()
+    Vec3::new(m_x * wm.x, m_y * wm.y, wm.z.max(1e-6)).normalize()
 }
 
 /// Heitz 2018: a visible normal of GGX with α = 1 seen from the unit `wo`.

@@ -4,7 +4,7 @@
 
 use super::reference::{self as r, V};
 use super::rng::Rng;
-use cook_torrance::model::{Distribution, Flags, Form, Fresnel, Masking, Material};
+use cook_torrance::model::{Distribution, Flags, Form, Fresnel, Masking, Material, Multiscatter};
 use glam::Vec3;
 
 /// Values below this fraction of the lobe's peak are compared against it, not against
@@ -53,6 +53,8 @@ pub fn random_material(
         } else {
             Vec3::ZERO
         },
+        roughness_y: 0.0,
+        multiscatter: Multiscatter::None,
     }
 }
 

@@ -199,8 +199,93 @@ impl Terms {
     }
 }
 
+/// The tangent frame of a reference evaluation: `x` is `t` made orthogonal to the unit normal
+/// `z` (after the two-sided flip) and normalized, `y = z × x`.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    pub x: V,
+    pub y: V,
+    pub z: V,
+}
+
+impl Frame {
+    pub fn new(n: V, t: V) -> Self {
+        let z = normalize(n);
+        let x = normalize(add(t, scale(z, -dot(t, z))));
+        Frame {
+            x,
+            y: cross(z, x),
+            z,
+        }
+    }
+
+    /// `(w_x, w_y, w_z)` of `w` in the frame.
+    pub fn local(&self, w: V) -> V {
+        [dot(w, self.x), dot(w, self.y), dot(w, self.z)]
+    }
+}
+
+/// One lobe's anisotropic roughness `(m_x, m_y)` in `frame`: `D` of the half vector `h` and
+/// `Λ` of a direction `w` (both any length), straight from the anisotropic forms (Heitz 2014
+/// eqs. 82, 85, 80, 86): `D` from `h`'s local components, `Λ` from the projected roughness
+/// `α² = (w_x² m_x² + w_y² m_y²)/(w_x² + w_y²)`.
+pub fn anisotropic_d(dist: Distribution, (mx, my): (f64, f64), frame: &Frame, h: V) -> f64 {
+    let [x, y, z] = frame.local(normalize(h));
+    if z <= 0.0 {
+        return 0.0;
+    }
+    let q = (x / mx).powi(2) + (y / my).powi(2);
+    match dist {
+        Distribution::Beckmann => (-q / (z * z)).exp() / (PI * mx * my * z.powi(4)),
+        Distribution::Ggx => 1.0 / (PI * mx * my * (q + z * z).powi(2)),
+        Distribution::BlinnPhong => unreachable!("Blinn–Phong is isotropic"),
+    }
+}
+
+/// See [`anisotropic_d`].
+pub fn anisotropic_lambda(dist: Distribution, (mx, my): (f64, f64), frame: &Frame, w: V) -> f64 {
+    let [x, y, z] = frame.local(normalize(w));
+    let s2 = x * x + y * y;
+    if s2 == 0.0 {
+        return 0.0;
+    }
+    let alpha = ((x * x * mx * mx + y * y * my * my) / s2).sqrt();
+    lambda(dist, alpha, z, s2.sqrt())
+}
+
 /// The reference evaluation of `m` (whose roughness must lie in the unclamped range).
 pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
+    eval_in(m, n, None, l, v)
+}
+
+/// [`eval`] with the tangent `t`: anisotropic.
+pub fn eval_tangent(m: &Material, n: V, t: V, l: V, v: V) -> Terms {
+    eval_in(m, n, Some(t), l, v)
+}
+
+/// The two lobes' `(m_x, m_y)`: the second keeps the first one's aspect.
+pub fn lobe_roughnesses(m: &Material) -> [(f64, f64); 2] {
+    let (r, r2) = (f64::from(m.roughness), f64::from(m.roughness2));
+    let ry = if m.roughness_y > 0.0 {
+        f64::from(m.roughness_y)
+    } else {
+        r
+    };
+    [(r, ry), (r2, r2 * ry / r)]
+}
+
+/// The unit normal after the two-sided flip.
+fn flipped_normal(m: &Material, n: V, v: V) -> V {
+    if m.two_sided() && dot(n, v) < 0.0 {
+        scale(n, -1.0)
+    } else {
+        n
+    }
+}
+
+fn eval_in(m: &Material, n: V, t: Option<V>, l: V, v: V) -> Terms {
+    let frame = t.map(|t| Frame::new(flipped_normal(m, n, v), t));
+    let h = add(normalize(l), normalize(v));
     // The geometry in double-double arithmetic (`exact`), the formulas in f64.
     let a = super::exact::angles(n, l, v, m.two_sided());
     let (nl, nv, nh, vh) = (a.nl, a.nv, a.nh, a.vh);
@@ -215,25 +300,29 @@ pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
         return t;
     }
     let (sl, sv) = (a.sin_l, a.sin_v);
-    let lobe = |rough: f64| -> (f64, f64) {
-        let d = d(m.distribution, rough, nh, a.sin_h);
+    let lobe = |rough: (f64, f64)| -> (f64, f64) {
+        let (d, lambda_v, lambda_l) = match &frame {
+            Some(frame) => (
+                anisotropic_d(m.distribution, rough, frame, h),
+                anisotropic_lambda(m.distribution, rough, frame, v),
+                anisotropic_lambda(m.distribution, rough, frame, l),
+            ),
+            None => (
+                d(m.distribution, rough.0, nh, a.sin_h),
+                lambda(m.distribution, rough.0, nv, sv),
+                lambda(m.distribution, rough.0, nl, sl),
+            ),
+        };
         let g = match m.masking {
             Masking::VCavity => (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0),
-            Masking::Smith => {
-                1.0 / (1.0
-                    + lambda(m.distribution, rough, nv, sv)
-                    + lambda(m.distribution, rough, nl, sl))
-            }
+            Masking::Smith => 1.0 / (1.0 + lambda_v + lambda_l),
         };
         (d, g)
     };
     let w2 = m.weight2 as f64;
-    let (d1, g1) = lobe(m.roughness as f64);
-    let (d2, g2) = if w2 > 0.0 {
-        lobe(m.roughness2 as f64)
-    } else {
-        (0.0, 0.0)
-    };
+    let [lobe1, lobe2] = lobe_roughnesses(m);
+    let (d1, g1) = lobe(lobe1);
+    let (d2, g2) = if w2 > 0.0 { lobe(lobe2) } else { (0.0, 0.0) };
     let dsum = (1.0 - w2) * d1 + w2 * d2;
     let dg = (1.0 - w2) * d1 * g1 + w2 * d2 * g2;
     t.g = match m.masking {
@@ -271,6 +360,17 @@ pub fn eval(m: &Material, n: V, l: V, v: V) -> Terms {
 /// specular lobe by its weight, visible normals `G1(v) (v·h) D / (n·v)` for Smith masking with
 /// Beckmann or GGX and `D (n·h)` otherwise, over solid angle `1/(4 v·h)` of the half vector.
 pub fn pdf(m: &Material, n: V, l: V, v: V) -> f64 {
+    pdf_in(m, n, None, l, v)
+}
+
+/// [`pdf`] with the tangent `t`: anisotropic.
+pub fn pdf_tangent(m: &Material, n: V, t: V, l: V, v: V) -> f64 {
+    pdf_in(m, n, Some(t), l, v)
+}
+
+fn pdf_in(m: &Material, n: V, t: Option<V>, l: V, v: V) -> f64 {
+    let frame = t.map(|t| Frame::new(flipped_normal(m, n, v), t));
+    let h = add(normalize(l), normalize(v));
     let a = super::exact::angles(n, l, v, m.two_sided());
     if a.nl <= 0.0 || a.nv <= 0.0 {
         return 0.0;
@@ -288,19 +388,29 @@ pub fn pdf(m: &Material, n: V, l: V, v: V) -> f64 {
     };
     let visible = m.masking == Masking::Smith && m.distribution != Distribution::BlinnPhong;
     let specular = if a.nh > 0.0 && a.vh > 0.0 {
-        let lobe = |rough: f64| {
-            let d = d(m.distribution, rough, a.nh, a.sin_h);
+        let lobe = |rough: (f64, f64)| {
+            let (d, lambda_v) = match &frame {
+                Some(frame) => (
+                    anisotropic_d(m.distribution, rough, frame, h),
+                    anisotropic_lambda(m.distribution, rough, frame, v),
+                ),
+                None => (
+                    d(m.distribution, rough.0, a.nh, a.sin_h),
+                    lambda(m.distribution, rough.0, a.nv, a.sin_v),
+                ),
+            };
             if visible {
-                let g1 = 1.0 / (1.0 + lambda(m.distribution, rough, a.nv, a.sin_v));
+                let g1 = 1.0 / (1.0 + lambda_v);
                 g1 * a.vh * d / a.nv
             } else {
                 d * a.nh
             }
         };
         let w2 = f64::from(m.weight2);
-        let mut p_h = (1.0 - w2) * lobe(f64::from(m.roughness));
+        let [lobe1, lobe2] = lobe_roughnesses(m);
+        let mut p_h = (1.0 - w2) * lobe(lobe1);
         if w2 > 0.0 {
-            p_h += w2 * lobe(f64::from(m.roughness2));
+            p_h += w2 * lobe(lobe2);
         }
         p_h / (4.0 * a.vh)
     } else {
