@@ -11,7 +11,7 @@ set(CMAKE_C_EXTENSIONS OFF)
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
 
 option(COOK_TORRANCE_STATIC "Link the static cook_torrance library" OFF)
-find_package(cook_torrance 0.1 REQUIRED)
+find_package(cook_torrance 0.2 REQUIRED)
 if(COOK_TORRANCE_STATIC)
     set(cook_torrance_target cook_torrance::cook_torrance_static)
 else()

@@ -88,7 +88,21 @@ typedef struct {
     uint32_t *random_ids, *sorted_ids;
     float *u; /* 3 per element, for sampling */
     cook_torrance_sample_result *samples;
+    /* Shading points (ABI 2): tangents, per-hit parameters (a texture's), and the same data
+       as a renderer's hit records. */
+    cook_torrance_vec3 *t;
+    float *rough, *rough_zero, *rough_y;
+    cook_torrance_rgb *kd, *ks;
+    struct hit_record *records;
 } batch;
+
+/* A renderer's hit record: the eval_hits streams point into it with stride sizeof(hit_record). */
+typedef struct hit_record {
+    cook_torrance_vec3 n, l, v;
+    float roughness, roughness_y;
+    cook_torrance_rgb diffuse, specular;
+    uint32_t primitive;
+} hit_record;
 
 static rng inputs = {0x9E3779B97F4A7C15ULL};
 static float uniform(void) { return rng_float(&inputs); }
@@ -129,6 +143,13 @@ static batch make_batch(size_t count, input_set set) {
     b.sorted_ids = checked_malloc(count * sizeof(uint32_t));
     b.u = checked_malloc(3 * count * sizeof(float));
     b.samples = checked_malloc(count * sizeof *b.samples);
+    b.t = checked_malloc(count * sizeof *b.t);
+    b.rough = checked_malloc(count * sizeof(float));
+    b.rough_zero = checked_malloc(count * sizeof(float));
+    b.rough_y = checked_malloc(count * sizeof(float));
+    b.kd = checked_malloc(count * sizeof *b.kd);
+    b.ks = checked_malloc(count * sizeof *b.ks);
+    b.records = checked_malloc(count * sizeof *b.records);
     for (size_t i = 0; i < 3 * count; ++i) b.u[i] = uniform();
     for (size_t i = 0; i < count; ++i) {
         cook_torrance_vec3 z = {0.0f, 0.0f, 1.0f};
@@ -138,6 +159,17 @@ static batch make_batch(size_t count, input_set set) {
         b.lx[i] = b.l[i].x; b.ly[i] = b.l[i].y; b.lz[i] = b.l[i].z;
         b.vx[i] = b.v[i].x; b.vy[i] = b.v[i].y; b.vz[i] = b.v[i].z;
         b.random_ids[i] = (uint32_t)(uniform() * MATERIALS) % MATERIALS;
+        cook_torrance_vec3 t = {1.0f, 0.3f * uniform(), 0.2f};
+        b.t[i] = t;
+        b.rough[i] = 0.1f + 0.4f * uniform();
+        b.rough_zero[i] = 0.0f;
+        b.rough_y[i] = 0.1f + 0.4f * uniform();
+        cook_torrance_rgb kd = {0.5f * uniform(), 0.5f * uniform(), 0.5f * uniform()};
+        cook_torrance_rgb ks = {0.5f + 0.5f * uniform(), 0.5f + 0.5f * uniform(), 1.0f};
+        b.kd[i] = kd;
+        b.ks[i] = ks;
+        hit_record r = {b.n[i], b.l[i], b.v[i], b.rough[i], 0.0f, kd, ks, (uint32_t)i};
+        b.records[i] = r;
     }
     return b;
 }
@@ -153,14 +185,51 @@ static void free_batch(batch *b) {
     float *soa[12] = {b->nx, b->ny, b->nz, b->lx, b->ly, b->lz, b->vx, b->vy, b->vz, b->r, b->g, b->b};
     for (int k = 0; k < 12; ++k) free(soa[k]);
     free(b->random_ids); free(b->sorted_ids); free(b->u); free(b->samples);
+    free(b->t); free(b->rough); free(b->rough_zero); free(b->rough_y); free(b->kd); free(b->ks);
+    free(b->records);
+}
+
+/* The stream of `count` values at `data`, `stride` bytes apart. */
+static cook_torrance_stream stream(const void *data, size_t stride) {
+    cook_torrance_stream s = {data, stride};
+    return s;
+}
+
+/* The eval_hits inputs of an entry: textured separate arrays, the same as hit records,
+   anisotropic (tangents, roughness along the bitangent), or random material ids. */
+static cook_torrance_hits hits_of(const batch *b, int records, int anisotropic, int ids) {
+    cook_torrance_hits h;
+    memset(&h, 0, sizeof h);
+    if (records) {
+        const hit_record *r = b->records;
+        size_t s = sizeof *r;
+        h.n = stream(&r->n, s); h.l = stream(&r->l, s); h.v = stream(&r->v, s);
+        h.roughness = stream(&r->roughness, s); h.roughness_y = stream(&r->roughness_y, s);
+        h.diffuse = stream(&r->diffuse, s); h.specular = stream(&r->specular, s);
+        return h;
+    }
+    h.n = stream(b->n, sizeof *b->n); h.l = stream(b->l, sizeof *b->l); h.v = stream(b->v, sizeof *b->v);
+    h.u = stream(b->u, 3 * sizeof(float));
+    if (ids) {
+        h.material_id = stream(b->random_ids, sizeof(uint32_t));
+        return h;
+    }
+    h.roughness = stream(b->rough, sizeof(float));
+    h.roughness_y = stream(anisotropic ? b->rough_y : b->rough_zero, sizeof(float));
+    h.diffuse = stream(b->kd, sizeof *b->kd); h.specular = stream(b->ks, sizeof *b->ks);
+    if (anisotropic) h.t = stream(b->t, sizeof *b->t);
+    return h;
 }
 
 /* ---- What is timed. -------------------------------------------------------------------- */
 
-typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, UNIFORM_MIX, PLAIN_C, FAST_MATH_C, SAMPLE_CALL, SAMPLE_BATCH } entry;
+typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, UNIFORM_MIX, PLAIN_C, FAST_MATH_C, SAMPLE_CALL, SAMPLE_BATCH,
+               HITS_ARRAYS, HITS_RECORDS, HITS_ANISOTROPIC, HITS_IDS, SAMPLE_HITS } entry;
 static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids",
                                           "indexed, sorted ids", "AoS, 1 batch per id", "plain C",
-                                          "fast-math C (SoA)", "per-call sample", "sample batch"};
+                                          "fast-math C (SoA)", "per-call sample", "sample batch",
+                                          "hits, textured arrays", "hits, textured records", "hits, anisotropic",
+                                          "hits, random ids", "sample hits"};
 
 typedef struct {
     const cook_torrance_material *m;
@@ -200,6 +269,24 @@ static void run_once(const job *j) {
             s = cook_torrance_sample(j->m, b->n[i], b->v[i], b->u[3 * i], b->u[3 * i + 1], b->u[3 * i + 2], &b->samples[i]);
         break;
     case SAMPLE_BATCH: s = cook_torrance_sample_batch(j->m, b->n, b->v, b->u, b->samples, j->count); break;
+    case HITS_ARRAYS:
+    case HITS_RECORDS:
+    case HITS_ANISOTROPIC: {
+        cook_torrance_hits h = hits_of(b, j->e == HITS_RECORDS, j->e == HITS_ANISOTROPIC, 0);
+        s = cook_torrance_eval_hits(j->m, 1, &h, b->out, j->count);
+        break;
+    }
+    case HITS_IDS: {
+        cook_torrance_hits h = hits_of(b, 0, 0, 1);
+        s = cook_torrance_eval_hits(j->materials, MATERIALS, &h, b->out, j->count);
+        break;
+    }
+    case SAMPLE_HITS: {
+        cook_torrance_hits h = hits_of(b, 0, 0, 0);
+        h.l.data = NULL;
+        s = cook_torrance_sample_hits(j->m, 1, &h, b->samples, j->count);
+        break;
+    }
     case PLAIN_C:
         for (size_t i = 0; i < j->count; ++i) b->out[i] = plain_eval(j->m, b->n[i], b->l[i], b->v[i]);
         break;
@@ -426,6 +513,43 @@ int main(int argc, char **argv) {
             if (racers[k].e == AOS || racers[k].e == SOA)
                 printf("%-22s %-20s random frames / hemisphere %.2fx\n", racers[k].name, entry_names[racers[k].e],
                        rates[RANDOM_FRAMES][k] / rates[HEMISPHERE][k]);
+    }
+    /* Shading points (ABI 2), 4096 hits, one thread, measured together with their references:
+       textured hits (every parameter streamed) against the uniform batch of the material, hit
+       records against separate arrays, random ids against a uniform batch per material, and
+       anisotropic hits against the isotropic batch. */
+    {
+        cook_torrance_material ggx_smith = def;
+        ggx_smith.masking = COOK_TORRANCE_MASKING_SMITH;
+        ggx_smith.distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+        cook_torrance_material beckmann_smith = def;
+        beckmann_smith.masking = COOK_TORRANCE_MASKING_SMITH;
+        struct { const char *name; const cook_torrance_material *m; entry e; } racers[] = {
+            {"default", &def, AOS}, {"default", &def, HITS_ARRAYS}, {"default", &def, HITS_RECORDS},
+            {"8 presets", &def, UNIFORM_MIX}, {"8 presets", &def, HITS_IDS},
+            {"Beckmann + Smith", &beckmann_smith, AOS}, {"Beckmann + Smith", &beckmann_smith, HITS_ANISOTROPIC},
+            {"GGX + Smith", &ggx_smith, AOS}, {"GGX + Smith", &ggx_smith, HITS_ANISOTROPIC},
+            {"Beckmann + Smith", &beckmann_smith, SAMPLE_HITS}, {"GGX + Smith", &ggx_smith, SAMPLE_HITS}};
+        enum { RACERS = sizeof racers / sizeof racers[0] };
+        double rates[RACERS];
+        job jobs[RACERS];
+        for (int k = 0; k < RACERS; ++k) {
+            job j = {racers[k].m, mixed, racers[k].e, &big, 4096};
+            jobs[k] = j;
+        }
+        sort_ids_for(&big, 4096);
+        measure_together(jobs, RACERS, rates);
+        printf("\n%-22s %-24s %11s %8s\n", "shading points", "entry point", "M evals/s", "ratio");
+        /* Each racer's reference: the entry it is compared with. */
+        static const int reference[] = {0, 0, 1, 3, 3, 5, 5, 7, 7, 5, 7};
+        for (int k = 0; k < RACERS; ++k) {
+            printf("%-22s %-24s %11.1f %7.2fx\n", racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6,
+                   rates[k] / rates[reference[k]]);
+            fprintf(json, ",\n    {\"material\": \"%s\", \"entry\": \"%s\", \"elements\": 4096, \"threads\": 1, "
+                          "\"mevals_per_s\": %.3f, \"over\": \"%s\", \"ratio\": %.3f}",
+                    racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6, entry_names[racers[reference[k]].e],
+                    rates[k] / rates[reference[k]]);
+        }
     }
     /* Sampling throughput: Beckmann and GGX with Smith masking (visible normals). */
     {

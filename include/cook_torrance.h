@@ -395,6 +395,71 @@ typedef struct cook_torrance_sample_result {
     uint32_t lobe;
 } cook_torrance_sample_result;
 
+/**
+ * A strided input stream (ABI 2), Embree's buffer convention: element `i` is at
+ * `(const char *)data + i * stride`. `data` NULL: the stream is not given. `stride` 0 repeats
+ * element 0 for every `i`; otherwise a multiple of 4, with `data` aligned to 4.
+ */
+typedef struct cook_torrance_stream {
+    /**
+     * The first element, or NULL.
+     */
+    const void *data;
+    /**
+     * Bytes from one element to the next.
+     */
+    size_t stride;
+} cook_torrance_stream;
+
+/**
+ * The per-element inputs of one `cook_torrance_*_hits` call (ABI 2). A streamed value
+ * replaces the material's field for that element; everything else comes from
+ * `materials[material_id[i]]`.
+ */
+typedef struct cook_torrance_hits {
+    /**
+     * `cook_torrance_vec3` normals, required.
+     */
+    struct cook_torrance_stream n;
+    /**
+     * `cook_torrance_vec3` tangents (any vector not parallel to `n`); NULL allowed when no
+     * element is anisotropic. Given, it fixes the sampling frame of every element.
+     */
+    struct cook_torrance_stream t;
+    /**
+     * `cook_torrance_vec3` towards the light; required by eval and pdf, ignored by sample.
+     */
+    struct cook_torrance_stream l;
+    /**
+     * `cook_torrance_vec3` towards the viewer, required.
+     */
+    struct cook_torrance_stream v;
+    /**
+     * `uint32_t` index into the materials; NULL: every element uses `materials[0]`.
+     */
+    struct cook_torrance_stream material_id;
+    /**
+     * `float` roughness (`m` along `t`); NULL: each material's `roughness`.
+     */
+    struct cook_torrance_stream roughness;
+    /**
+     * `float` roughness along `n × t`; NULL: each material's `roughness_y`.
+     */
+    struct cook_torrance_stream roughness_y;
+    /**
+     * `cook_torrance_rgb` Lambertian albedo; NULL: each material's `diffuse`.
+     */
+    struct cook_torrance_stream diffuse;
+    /**
+     * `cook_torrance_rgb` specular scale; NULL: each material's `specular`.
+     */
+    struct cook_torrance_stream specular;
+    /**
+     * Three `float`s `(u0, u1, u2)` per element; required by sample, ignored otherwise.
+     */
+    struct cook_torrance_stream u;
+} cook_torrance_hits;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -741,6 +806,72 @@ cook_torrance_status cook_torrance_sample_batch(const struct cook_torrance_mater
                                                 const float *u,
                                                 struct cook_torrance_sample_result *out,
                                                 size_t count);
+
+/**
+ * Evaluates `count` shading points: `out[i]` is `cook_torrance_eval_tangent` (when `hits->t`
+ * is given) or `cook_torrance_eval` of `materials[hits->material_id[i]]` with the streamed
+ * fields of element `i` substituted, within the accuracy bound (ABI 2).
+ *
+ * Streams are Embree's buffer convention (`cook_torrance_stream`): fields of the caller's hit
+ * records (stride `sizeof(record)`), separate arrays (stride `sizeof(element)`) or one value
+ * for all (stride 0), without copies. `count == 0` succeeds at once.
+ *
+ * Call errors, nothing written: `materials`, `hits`, `out` or a required stream's data NULL
+ * (`COOK_TORRANCE_STATUS_NULL_POINTER`); `material_count == 0`; any of the materials invalid
+ * (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, naming its index); a stream's data not aligned to
+ * 4 bytes, a stride not a multiple of 4, a stream too long for the address space, or `out`
+ * overlapping the bytes of a stream read or the materials
+ * (`COOK_TORRANCE_STATUS_INVALID_ARGUMENT`). `hits->u` is not read.
+ *
+ * Element errors, the others still computed: a zero or non-finite vector, a tangent parallel
+ * to `n`, an id `>= material_count`, a streamed value invalid for its field (roughness `<= 0`,
+ * `roughness_y < 0`, a negative colour, anything non-finite), an anisotropic element without
+ * `t` or with `BLINN_PHONG`. The element's value is 0 and the call returns
+ * `COOK_TORRANCE_STATUS_INVALID_ARGUMENT` naming the first (`hits->roughness[5] …`).
+ *
+ * # Safety
+ * `materials` is NULL or points to `material_count` readable materials, `hits` is NULL or
+ * readable, each given stream holds `count` readable values at its stride, `out` is NULL or
+ * holds `count` writable values; nothing is written by another thread during the call.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_eval_hits(const struct cook_torrance_material *materials,
+                                             size_t material_count,
+                                             const struct cook_torrance_hits *hits,
+                                             struct cook_torrance_rgb *out,
+                                             size_t count);
+
+/**
+ * The densities of `cook_torrance_sample_hits` at `hits->l`: `out[i]` is
+ * `cook_torrance_pdf_tangent` (with `hits->t`) or `cook_torrance_pdf` of element `i`, with
+ * the errors of `cook_torrance_eval_hits` (an invalid element gets 0).
+ *
+ * # Safety
+ * As for `cook_torrance_eval_hits`, with `count` writable floats at `out`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_pdf_hits(const struct cook_torrance_material *materials,
+                                            size_t material_count,
+                                            const struct cook_torrance_hits *hits,
+                                            float *out,
+                                            size_t count);
+
+/**
+ * Samples `count` shading points: `out[i]` is `cook_torrance_sample_tangent` (with
+ * `hits->t`, which fixes the sampling frame even of isotropic elements) or
+ * `cook_torrance_sample` of element `i` with its numbers `hits->u[i]` (three floats in
+ * [0, 1]), with the errors of `cook_torrance_eval_hits` (`hits->l` is not read, `hits->u` is
+ * required); an invalid element gets a failed sample (`l` the unit normal, weight and pdf 0).
+ *
+ * # Safety
+ * As for `cook_torrance_eval_hits`, with `count` writable sample results at `out`.
+ */
+COOK_TORRANCE_NODISCARD
+cook_torrance_status cook_torrance_sample_hits(const struct cook_torrance_material *materials,
+                                               size_t material_count,
+                                               const struct cook_torrance_hits *hits,
+                                               struct cook_torrance_sample_result *out,
+                                               size_t count);
 
 /**
  * Writes a `width × height` picture of linear RGB triples `rgb` (row-major, top row first,

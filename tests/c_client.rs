@@ -34,7 +34,7 @@ fn check_output(stdout: &str) {
             .unwrap_or_else(|| panic!("no {k} line in:\n{stdout}"))
     };
 
-    assert_eq!(first("abi"), "abi 1 1");
+    assert_eq!(first("abi"), "abi 2 2");
     let version = env!("CARGO_PKG_VERSION");
     assert_eq!(first("version"), format!("version {version} {version}"));
     assert_eq!(
@@ -98,6 +98,70 @@ fn check_output(stdout: &str) {
     let b0 = model::sample(&gold, n, v, [0.5, 0.25, 0.75]).pdf;
     let b1 = model::sample(&gold, n, v, [0.9, 0.1, 0.2]).pdf;
     assert_eq!(numbers(first("sample_batch")), vec![b0, b1]);
+    // ABI 2: the tangent functions and the shading points of two hit records.
+    let brushed = Material {
+        roughness_y: 0.05,
+        ..gold
+    };
+    let t = Vec3::new(1.0, 0.2, 0.3);
+    assert_eq!(
+        numbers(first("eval_tangent")),
+        rgb(model::eval_tangent(&brushed, n, t, l, v))
+    );
+    let s = model::sample_tangent(&brushed, n, t, v, [0.9, 0.3, 0.6]);
+    assert_eq!(
+        numbers(first("tangent")),
+        vec![
+            model::pdf_tangent(&brushed, n, t, l, v),
+            s.l.x,
+            s.l.y,
+            s.pdf
+        ]
+    );
+    let records = [
+        (
+            Vec3::new(0.4, 0.1, 1.0),
+            Vec3::new(-0.3, 0.0, 1.0),
+            0.2,
+            0.6,
+            &brushed,
+            [0.5, 0.25, 0.75],
+        ),
+        (
+            Vec3::new(0.1, 0.3, 1.0),
+            Vec3::new(-0.3, 0.1, 1.0),
+            0.5,
+            0.1,
+            &plastic,
+            [0.9, 0.1, 0.2],
+        ),
+    ];
+    let hits: Vec<_> = key("hits").into_iter().map(numbers).collect();
+    let (mut pdfs, mut samples) = (vec![], vec![]);
+    for (k, (l, v, roughness, roughness_y, m, u)) in records.into_iter().enumerate() {
+        let m = Material {
+            roughness,
+            roughness_y,
+            ..*m
+        };
+        let want = model::eval_tangent(&m, n, t, l, v);
+        for c in 0..3 {
+            let (got, want) = (hits[k][c], want[c]);
+            assert!(
+                (got - want).abs() <= 1e-5 * want.abs() + 1e-30,
+                "hits {k}: {got} vs {want}"
+            );
+        }
+        pdfs.push(model::pdf_tangent(&m, n, t, l, v));
+        samples.push(model::sample_tangent(&m, n, t, v, u).pdf);
+    }
+    assert_eq!(numbers(first("pdf_hits")), pdfs);
+    assert_eq!(numbers(first("sample_hits")), samples);
+    assert!(
+        first("error_hits").starts_with("error_hits cook_torrance_eval_hits: hits->t[0]"),
+        "{}",
+        first("error_hits")
+    );
     let f0 = gold
         .eta
         .to_array()

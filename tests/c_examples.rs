@@ -183,7 +183,7 @@ fn cmake_package_rejects_an_incompatible_version() {
         dir.join("CMakeLists.txt"),
         "cmake_minimum_required(VERSION 3.13)\nproject(probe C)\nfind_package(cook_torrance 0.2 QUIET)\n\
          if(cook_torrance_FOUND)\n  message(FATAL_ERROR \"0.2 accepted\")\nendif()\n\
-         find_package(cook_torrance 0.1 REQUIRED)\n",
+         find_package(cook_torrance 0.2 REQUIRED)\n",
     )
     .unwrap();
     c::run_ok(

@@ -111,6 +111,11 @@ pub fn active() -> Isa {
 /// zero, and returns how many there were. The directions and the values have one length.
 pub type Kernel = unsafe fn(&Material, Directions<'_>, Values<'_>) -> usize;
 
+/// A packet kernel: evaluates the elements of a [`Packet`] (every one valid) with the
+/// material's enumerations, lobe weight, second roughness and index, and each element's own
+/// roughnesses, colours and (for the kernels with tangents) tangent, into the packet's values.
+pub type PacketKernel = unsafe fn(&Material, &mut Packet);
+
 /// The directions of a batch, in either layout.
 #[derive(Clone, Copy, Debug)]
 pub enum Directions<'a> {
@@ -337,46 +342,101 @@ impl Values<'_> {
 /// evaluation or three) are decided once per batch inside the kernel.
 #[must_use]
 pub fn select(isa: Isa, material: &Material) -> Kernel {
+    by_distribution::<Batches>(isa, material)
+}
+
+/// The packet kernels of `material` on path `isa` (which must be supported), as [`select`]:
+/// for packets without and with tangents. `None` on the portable path, where packets are
+/// evaluated with the per-call functions.
+#[must_use]
+pub fn select_packet(isa: Isa, material: &Material) -> Option<[PacketKernel; 2]> {
+    by_distribution::<Packets>(isa, material)
+}
+
+/// A set of kernels, one per distribution × masking × Fresnel × instruction set.
+trait Family {
+    /// The type of its entry points.
+    type Entry;
+    /// The entry point of `D`, `G`, `F` on `isa`.
+    fn entry<const D: u32, const G: u32, const F: u32>(isa: Isa) -> Self::Entry;
+}
+
+/// The kernels of [`Kernel`].
+struct Batches;
+/// The kernels of [`PacketKernel`].
+struct Packets;
+
+/// Implements [`Family`] for `$family` with the entry points `$portable`, `$avx2`, `$avx512`.
+macro_rules! family {
+    ($family:ty, $entry:ty, |$isa:ident| $pick:expr) => {
+        impl Family for $family {
+            type Entry = $entry;
+            fn entry<const D: u32, const G: u32, const F: u32>($isa: Isa) -> $entry {
+                $pick
+            }
+        }
+    };
+}
+family!(Batches, Kernel, |isa| match isa {
+    Isa::Portable => portable::<D, G, F>,
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx2 => avx2::<D, G, F>,
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx512 => avx512::<D, G, F>,
+    #[cfg(not(target_arch = "x86_64"))]
+    _ => portable::<D, G, F>,
+});
+// The portable path evaluates packets element by element with the per-call functions (which it
+// equals bit for bit): no packet kernels of its own.
+family!(Packets, Option<[PacketKernel; 2]>, |isa| match isa {
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx2 => Some([avx2_packet::<D, G, F, false>, avx2_packet::<D, G, F, true>]),
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx512 => Some([
+        avx512_packet::<D, G, F, false>,
+        avx512_packet::<D, G, F, true>
+    ]),
+    _ => None,
+});
+
+fn by_distribution<K: Family>(isa: Isa, material: &Material) -> K::Entry {
     match material.distribution {
-        Distribution::Beckmann => by_masking::<{ Distribution::Beckmann as u32 }>(isa, material),
-        Distribution::Ggx => by_masking::<{ Distribution::Ggx as u32 }>(isa, material),
+        Distribution::Beckmann => by_masking::<K, { Distribution::Beckmann as u32 }>(isa, material),
+        Distribution::Ggx => by_masking::<K, { Distribution::Ggx as u32 }>(isa, material),
         Distribution::BlinnPhong => {
-            by_masking::<{ Distribution::BlinnPhong as u32 }>(isa, material)
+            by_masking::<K, { Distribution::BlinnPhong as u32 }>(isa, material)
         }
     }
 }
 
-fn by_masking<const D: u32>(isa: Isa, material: &Material) -> Kernel {
+fn by_masking<K: Family, const D: u32>(isa: Isa, material: &Material) -> K::Entry {
     match material.masking {
-        Masking::VCavity => by_fresnel::<D, { Masking::VCavity as u32 }>(isa, material),
-        Masking::Smith => by_fresnel::<D, { Masking::Smith as u32 }>(isa, material),
+        Masking::VCavity => by_fresnel::<K, D, { Masking::VCavity as u32 }>(isa, material),
+        Masking::Smith => by_fresnel::<K, D, { Masking::Smith as u32 }>(isa, material),
     }
 }
 
-fn by_fresnel<const D: u32, const G: u32>(isa: Isa, material: &Material) -> Kernel {
+fn by_fresnel<K: Family, const D: u32, const G: u32>(isa: Isa, material: &Material) -> K::Entry {
     match material.fresnel {
-        Fresnel::Dielectric => by_isa::<D, G, { Fresnel::Dielectric as u32 }>(isa),
-        Fresnel::Conductor => by_isa::<D, G, { Fresnel::Conductor as u32 }>(isa),
-        Fresnel::Schlick => by_isa::<D, G, { Fresnel::Schlick as u32 }>(isa),
-        Fresnel::One => by_isa::<D, G, { Fresnel::One as u32 }>(isa),
+        Fresnel::Dielectric => K::entry::<D, G, { Fresnel::Dielectric as u32 }>(isa),
+        Fresnel::Conductor => K::entry::<D, G, { Fresnel::Conductor as u32 }>(isa),
+        Fresnel::Schlick => K::entry::<D, G, { Fresnel::Schlick as u32 }>(isa),
+        Fresnel::One => K::entry::<D, G, { Fresnel::One as u32 }>(isa),
     }
 }
 
-fn by_isa<const D: u32, const G: u32, const F: u32>(isa: Isa) -> Kernel {
-    match isa {
-        Isa::Portable => portable::<D, G, F>,
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => avx2::<D, G, F>,
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => avx512::<D, G, F>,
-        #[cfg(not(target_arch = "x86_64"))]
-        _ => portable::<D, G, F>,
-    }
-}
-
-/// Defines a kernel entry point that compiles [`run`] for a set of target features and lanes.
+/// Defines the kernel entry points (a batch kernel `$name` and, for vector lanes, the packet
+/// kernels `$packet`) that compile [`run`] and [`run_packet`] for a set of target features and
+/// lanes.
 macro_rules! kernel_for {
     ($(#[$attr:meta])* $name:ident, $lanes:ty, $safety:literal) => {
+        kernel_for!(@batch $(#[$attr])* $name, $lanes, $safety);
+    };
+    ($(#[$attr:meta])* $name:ident, $packet:ident, $lanes:ty, $safety:literal) => {
+        kernel_for!(@batch $(#[$attr])* $name, $lanes, $safety);
+        kernel_for!(@packet $(#[$attr])* $packet, $lanes, $safety);
+    };
+    (@batch $(#[$attr:meta])* $name:ident, $lanes:ty, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
         unsafe fn $name<const D: u32, const G: u32, const F: u32>(
@@ -386,6 +446,17 @@ macro_rules! kernel_for {
         ) -> usize {
             let _environment = FpEnvironment::default_for_kernels();
             run::<$lanes, D, G, F>(material, directions, values)
+        }
+    };
+    (@packet $(#[$attr:meta])* $packet:ident, $lanes:ty, $safety:literal) => {
+        #[doc = concat!("# Safety\n", $safety)]
+        $(#[$attr])*
+        unsafe fn $packet<const D: u32, const G: u32, const F: u32, const T: bool>(
+            material: &Material,
+            packet: &mut Packet,
+        ) {
+            let _environment = FpEnvironment::default_for_kernels();
+            run_packet::<$lanes, D, G, F, T>(material, packet);
         }
     };
 }
@@ -399,6 +470,7 @@ kernel_for!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     avx2,
+    avx2_packet,
     crate::lanes::pair::Pair<crate::lanes::avx2::F32x8>,
     "The CPU supports AVX2 and FMA."
 );
@@ -406,6 +478,7 @@ kernel_for!(
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
     avx512,
+    avx512_packet,
     crate::lanes::pair::Pair<crate::lanes::avx512::F32x16>,
     "The CPU supports AVX-512 F, VL, DQ and BW, AVX2 and FMA."
 );
@@ -525,8 +598,204 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
 }
 
 /// Elements the kernels take at a time: the lanes that may reflect in vectors where few do wait
-/// for each other within a chunk.
-const CHUNK: usize = 256;
+/// for each other within a chunk; also the capacity of a [`Packet`].
+pub(crate) const CHUNK: usize = 256;
+
+/// Structure-of-arrays columns of a packet, padded to a whole number of vectors.
+type Column = [f32; CHUNK];
+
+/// One element of a [`Packet`]: its directions and the parameters it gives.
+#[derive(Clone, Copy, Debug)]
+pub struct PacketElement {
+    /// Where its value goes (see [`Packet::scatter`]).
+    pub index: u16,
+    /// Normal, tangent (any valid one when the packet has none), towards the light, towards
+    /// the viewer.
+    pub n: Vec3,
+    /// See [`PacketElement::n`].
+    pub t: Vec3,
+    /// See [`PacketElement::n`].
+    pub l: Vec3,
+    /// See [`PacketElement::n`].
+    pub v: Vec3,
+    /// `m` along the tangent.
+    pub roughness: f32,
+    /// `m` along the bitangent (`roughness` when isotropic).
+    pub roughness_y: f32,
+    /// Lambertian albedo.
+    pub diffuse: Vec3,
+    /// Specular scale.
+    pub specular: Vec3,
+}
+
+/// Up to [`CHUNK`] valid elements of one material as columns (a structure of arrays on the
+/// stack), for a [`PacketKernel`], and their values.
+pub struct Packet {
+    len: usize,
+    index: [u16; CHUNK],
+    n: [Column; 3],
+    t: [Column; 3],
+    l: [Column; 3],
+    v: [Column; 3],
+    roughness: Column,
+    roughness_y: Column,
+    diffuse: [Column; 3],
+    specular: [Column; 3],
+    value: [Column; 3],
+}
+
+impl Packet {
+    /// An empty packet.
+    #[must_use]
+    pub fn new() -> Self {
+        let column = [0.0; CHUNK];
+        Self {
+            len: 0,
+            index: [0; CHUNK],
+            n: [column; 3],
+            t: [column; 3],
+            l: [column; 3],
+            v: [column; 3],
+            roughness: column,
+            roughness_y: column,
+            diffuse: [column; 3],
+            specular: [column; 3],
+            value: [column; 3],
+        }
+    }
+
+    /// Empties the packet.
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Appends an element.
+    ///
+    /// # Panics
+    /// If the packet is full.
+    #[inline]
+    pub fn push(&mut self, e: &PacketElement) {
+        let k = self.len;
+        assert!(k < CHUNK, "packet full");
+        self.index[k] = e.index;
+        set(&mut self.n, k, e.n);
+        set(&mut self.t, k, e.t);
+        set(&mut self.l, k, e.l);
+        set(&mut self.v, k, e.v);
+        self.roughness[k] = e.roughness;
+        self.roughness_y[k] = e.roughness_y;
+        set(&mut self.diffuse, k, e.diffuse);
+        set(&mut self.specular, k, e.specular);
+        self.len += 1;
+    }
+
+    /// Writes the value of each element to `out[index]`.
+    ///
+    /// # Panics
+    /// If an index is not below `out.len()`.
+    pub fn scatter(&self, out: &mut [Vec3]) {
+        for k in 0..self.len {
+            let [r, g, b] = &self.value;
+            out[usize::from(self.index[k])] = Vec3::new(r[k], g[k], b[k]);
+        }
+    }
+
+    /// Pads the last vector of `lanes` with normal incidence and `material`'s parameters.
+    fn pad(&mut self, lanes: usize, material: &Material) {
+        let end = self.len.next_multiple_of(lanes).min(CHUNK);
+        for k in self.len..end {
+            set(&mut self.n, k, Vec3::Z);
+            set(&mut self.t, k, Vec3::X);
+            set(&mut self.l, k, Vec3::Z);
+            set(&mut self.v, k, Vec3::Z);
+            self.roughness[k] = material.roughness;
+            self.roughness_y[k] = material.roughness_along_bitangent();
+            set(&mut self.diffuse, k, material.diffuse);
+            set(&mut self.specular, k, material.specular);
+        }
+    }
+}
+
+impl Default for Packet {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Row `k` of three columns.
+#[inline(always)]
+fn set(columns: &mut [Column; 3], k: usize, w: Vec3) {
+    (columns[0][k], columns[1][k], columns[2][k]) = (w.x, w.y, w.z);
+}
+
+/// Rows `start..start + R::LANES` of three columns, one per lane.
+#[inline(always)]
+fn load_columns<R: Memory>(columns: &[Column; 3], start: usize) -> V3<R> {
+    V3::new(
+        R::load(&columns[0][start..]),
+        R::load(&columns[1][start..]),
+        R::load(&columns[2][start..]),
+    )
+}
+
+/// The loop of a packet kernel, inlined into each compilation.
+#[inline(always)]
+fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool>(
+    material: &Material,
+    packet: &mut Packet,
+) {
+    let material = Material {
+        distribution: const_enum(Distribution::from_u32(D)),
+        masking: const_enum(Masking::from_u32(G)),
+        fresnel: const_enum(Fresnel::from_u32(F)),
+        ..*material
+    };
+    let grey = is_grey(material.eta, material.k);
+    packet.pad(R::LANES, &material);
+    let roughness2 = R::splat(material.roughness2);
+    for start in (0..packet.len).step_by(R::LANES) {
+        let params = Params {
+            roughness: R::load(&packet.roughness[start..]),
+            roughness_y: R::load(&packet.roughness_y[start..]),
+            roughness2,
+            diffuse: load_columns(&packet.diffuse, start),
+            specular: load_columns(&packet.specular, start),
+        };
+        let (n, l, v) = (
+            load_columns(&packet.n, start),
+            load_columns(&packet.l, start),
+            load_columns(&packet.v, start),
+        );
+        let value = if T {
+            let t = load_columns(&packet.t, start);
+            let (geometry, azimuths) =
+                Geometry::with_tangent_lanes(n, t, l, v, material.two_sided());
+            reflection_value(&material, &params, geometry, Some(&azimuths), grey)
+        } else {
+            let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
+            reflection_value(&material, &params, geometry, None, grey)
+        };
+        value.x.store(&mut packet.value[0][start..]);
+        value.y.store(&mut packet.value[1][start..]);
+        value.z.store(&mut packet.value[2][start..]);
+    }
+}
+
+/// The value of `geometry` (valid directions), zero for lanes that do not reflect, which
+/// evaluate normal incidence in between.
+#[inline(always)]
+fn reflection_value<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    geometry: Geometry<R>,
+    azimuths: Option<&crate::model::Azimuths<R>>,
+    grey: bool,
+) -> V3<R> {
+    let reflects = geometry.is_reflection();
+    let geometry = geometry.or_normal_incidence(reflects);
+    let value = eval_reflection(material, params, &geometry, azimuths, grey).total();
+    V3::select(reflects, value, V3::splat(R::splat(0.0)))
+}
 
 /// The values of the elements `[n, l, v]`, one per lane; zero for lanes that do not reflect
 /// (invalid ones included), which evaluate normal incidence in between.
@@ -539,10 +808,8 @@ fn eval_lanes<R: Memory>(
 ) -> V3<R> {
     let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
     let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
-    let reflects = valid & geometry.is_reflection();
-    let geometry = geometry.or_normal_incidence(reflects);
-    let value = eval_reflection(material, params, &geometry, None, grey).total();
-    V3::select(reflects, value, V3::splat(R::splat(0.0)))
+    let value = reflection_value(material, params, geometry, None, grey);
+    V3::select(valid, value, V3::splat(R::splat(0.0)))
 }
 
 /// Whether each lane may reflect: false only where the signs of `n·l` and `n·v` certainly

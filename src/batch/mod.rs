@@ -6,9 +6,11 @@
 //! evaluated, and the first bad element is reported. The work is done by the vectorized
 //! [`kernel`], on the instruction set chosen at run time; nothing allocates.
 
+mod hits;
 pub mod kernel;
 mod sample;
 
+pub use hits::{Hits, InvalidHits, Stream, eval_hits, pdf_hits, sample_hits};
 pub use sample::{pdf_aos, sample_aos};
 
 use kernel::{Directions, Values};

@@ -4,7 +4,7 @@
 //! message longer than the buffer is cut at a character boundary.
 
 use super::types::cook_torrance_status;
-use crate::batch::InvalidElements;
+use crate::batch::{InvalidElements, InvalidHits};
 use crate::model::MaterialError;
 use crate::picture::PictureError;
 use std::cell::RefCell;
@@ -25,6 +25,8 @@ pub(crate) enum Failure {
     Direction(&'static str),
     /// Invalid elements in a batch (the others were evaluated).
     Elements(InvalidElements),
+    /// Invalid elements of a `_hits` call (the others were computed).
+    Hits(InvalidHits),
     /// An enumerated material field with an unknown value.
     UnknownEnum {
         material: Place,
@@ -79,6 +81,7 @@ impl Failure {
             | Failure::TooLarge(_)
             | Failure::Direction(_)
             | Failure::Elements(_)
+            | Failure::Hits(_)
             | Failure::Argument(..)
             | Failure::Anisotropic { .. }
             | Failure::Picture(_) => cook_torrance_status::InvalidArgument,
@@ -96,6 +99,7 @@ impl fmt::Display for Failure {
             Failure::TooLarge(arg) => write!(f, "{arg}: count is too large for the address space"),
             Failure::Direction(arg) => write!(f, "{arg} is zero or not finite"),
             Failure::Elements(e) => write!(f, "{e}"),
+            Failure::Hits(e) => write!(f, "{e}"),
             Failure::UnknownEnum {
                 material,
                 field,

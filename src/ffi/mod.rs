@@ -16,6 +16,7 @@ pub mod info;
 pub mod material;
 pub mod eval;
 pub mod sample;
+pub mod hits;
 pub mod picture;
 pub mod boundary;
 pub(crate) mod error;
@@ -23,6 +24,7 @@ pub(crate) mod error;
 pub mod test_hooks;
 
 pub use eval::*;
+pub use hits::*;
 pub use info::*;
 pub use material::*;
 pub use picture::*;

@@ -5,6 +5,7 @@ use crate::model::{
     abi_enums, material_fields,
 };
 use glam::Vec3;
+use std::ffi::c_void;
 use std::mem::{align_of, offset_of, size_of};
 use std::os::raw::c_float;
 
@@ -276,6 +277,47 @@ pub struct cook_torrance_sample_result {
     pub pdf: c_float,
     /// `COOK_TORRANCE_LOBE_DIFFUSE` or `COOK_TORRANCE_LOBE_SPECULAR`.
     pub lobe: u32,
+}
+
+/// A strided input stream (ABI 2), Embree's buffer convention: element `i` is at
+/// `(const char *)data + i * stride`. `data` NULL: the stream is not given. `stride` 0 repeats
+/// element 0 for every `i`; otherwise a multiple of 4, with `data` aligned to 4.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct cook_torrance_stream {
+    /// The first element, or NULL.
+    pub data: *const c_void,
+    /// Bytes from one element to the next.
+    pub stride: usize,
+}
+
+/// The per-element inputs of one `cook_torrance_*_hits` call (ABI 2). A streamed value
+/// replaces the material's field for that element; everything else comes from
+/// `materials[material_id[i]]`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct cook_torrance_hits {
+    /// `cook_torrance_vec3` normals, required.
+    pub n: cook_torrance_stream,
+    /// `cook_torrance_vec3` tangents (any vector not parallel to `n`); NULL allowed when no
+    /// element is anisotropic. Given, it fixes the sampling frame of every element.
+    pub t: cook_torrance_stream,
+    /// `cook_torrance_vec3` towards the light; required by eval and pdf, ignored by sample.
+    pub l: cook_torrance_stream,
+    /// `cook_torrance_vec3` towards the viewer, required.
+    pub v: cook_torrance_stream,
+    /// `uint32_t` index into the materials; NULL: every element uses `materials[0]`.
+    pub material_id: cook_torrance_stream,
+    /// `float` roughness (`m` along `t`); NULL: each material's `roughness`.
+    pub roughness: cook_torrance_stream,
+    /// `float` roughness along `n × t`; NULL: each material's `roughness_y`.
+    pub roughness_y: cook_torrance_stream,
+    /// `cook_torrance_rgb` Lambertian albedo; NULL: each material's `diffuse`.
+    pub diffuse: cook_torrance_stream,
+    /// `cook_torrance_rgb` specular scale; NULL: each material's `specular`.
+    pub specular: cook_torrance_stream,
+    /// Three `float`s `(u0, u1, u2)` per element; required by sample, ignored otherwise.
+    pub u: cook_torrance_stream,
 }
 
 impl From<Sample> for cook_torrance_sample_result {

@@ -102,6 +102,44 @@ int main(void) {
         printf("sample_batch %.9g %.9g\n", srs[0].pdf, srs[1].pdf);
         CHECK(cook_torrance_sample(&gold, n, v, 1.5f, 0.25f, 0.75f, &sr), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
     }
+    {
+        /* ABI 2: a tangent, and shading points streamed from hit records. */
+        typedef struct { cook_torrance_vec3 n, t, l, v; float roughness, roughness_y; uint32_t id; } record;
+        record rec[2] = {{{0.0f, 0.0f, 1.0f}, {1.0f, 0.2f, 0.3f}, {0.4f, 0.1f, 1.0f}, {-0.3f, 0.0f, 1.0f}, 0.2f, 0.6f, 1},
+                         {{0.0f, 0.0f, 1.0f}, {1.0f, 0.2f, 0.3f}, {0.1f, 0.3f, 1.0f}, {-0.3f, 0.1f, 1.0f}, 0.5f, 0.1f, 0}};
+        float us[6] = {0.5f, 0.25f, 0.75f, 0.9f, 0.1f, 0.2f}, pdf, pdfs[2];
+        cook_torrance_material brushed = gold;
+        cook_torrance_sample_result sr, srs[2];
+        cook_torrance_hits h;
+        brushed.roughness_y = 0.05f;
+        CHECK(cook_torrance_eval(&brushed, n, l, v, &one), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
+        CHECK(cook_torrance_eval_tangent(&brushed, n, rec[0].t, l, v, &one), COOK_TORRANCE_STATUS_OK);
+        print_rgb("eval_tangent", one);
+        CHECK(cook_torrance_pdf_tangent(&brushed, n, rec[0].t, l, v, &pdf), COOK_TORRANCE_STATUS_OK);
+        CHECK(cook_torrance_sample_tangent(&brushed, n, rec[0].t, v, 0.9f, 0.3f, 0.6f, &sr), COOK_TORRANCE_STATUS_OK);
+        printf("tangent %.9g %.9g %.9g %.9g\n", pdf, sr.l.x, sr.l.y, sr.pdf);
+        mats[0] = plastic;
+        mats[1] = brushed;
+        memset(&h, 0, sizeof h);
+        h.n.data = &rec[0].n; h.n.stride = sizeof(record);
+        h.t.data = &rec[0].t; h.t.stride = sizeof(record);
+        h.l.data = &rec[0].l; h.l.stride = sizeof(record);
+        h.v.data = &rec[0].v; h.v.stride = sizeof(record);
+        h.roughness.data = &rec[0].roughness; h.roughness.stride = sizeof(record);
+        h.roughness_y.data = &rec[0].roughness_y; h.roughness_y.stride = sizeof(record);
+        h.material_id.data = &rec[0].id; h.material_id.stride = sizeof(record);
+        h.u.data = us; h.u.stride = 3 * sizeof(float);
+        CHECK(cook_torrance_eval_hits(mats, 2, &h, out, 2), COOK_TORRANCE_STATUS_OK);
+        for (i = 0; i < 2; ++i) print_rgb("hits", out[i]);
+        CHECK(cook_torrance_pdf_hits(mats, 2, &h, pdfs, 2), COOK_TORRANCE_STATUS_OK);
+        CHECK(cook_torrance_sample_hits(mats, 2, &h, srs, 2), COOK_TORRANCE_STATUS_OK);
+        printf("pdf_hits %.9g %.9g\n", pdfs[0], pdfs[1]);
+        printf("sample_hits %.9g %.9g\n", srs[0].pdf, srs[1].pdf);
+        h.t.data = NULL;
+        CHECK(cook_torrance_eval_hits(mats, 2, &h, out, 2), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);
+        cook_torrance_last_error(message, sizeof message);
+        printf("error_hits %s\n", message);
+    }
     CHECK(cook_torrance_fresnel(&gold, 1.0f, &one), COOK_TORRANCE_STATUS_OK);
     print_rgb("fresnel_gold_normal", one);
     CHECK(cook_torrance_fresnel(&gold, 1.5f, &one), COOK_TORRANCE_STATUS_INVALID_ARGUMENT);

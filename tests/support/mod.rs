@@ -9,6 +9,7 @@ pub mod picture;
 pub mod chi2;
 pub mod combinations;
 pub mod exact;
+pub mod ffi;
 pub mod quadrature;
 pub mod reference;
 pub mod rng;

@@ -1,0 +1,867 @@
+//! Shading points (ABI 2): `cook_torrance_eval_hits`, `_pdf_hits` and `_sample_hits` over
+//! strided streams. Every element equals the per-call function of its material with the
+//! streamed fields substituted; hit records (AoS), separate arrays and stride 0 give the same
+//! bits; call errors write nothing; element errors zero their element only and name the field.
+
+mod support;
+
+use cook_torrance::ffi::*;
+use cook_torrance::model::{self, Distribution, Material};
+use cook_torrance_status as S;
+use glam::Vec3;
+use std::ffi::c_void;
+use std::mem::size_of;
+use std::ptr::{null, null_mut};
+use support::cases::{as_input, direction_above, random_material};
+use support::combinations;
+use support::ffi::{expect, last_error};
+use support::relative_error;
+use support::rng::Rng;
+
+/// A renderer's hit record: the fields of one shading point, streamed with stride
+/// `sizeof(Record)`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+struct Record {
+    n: Vec3,
+    t: Vec3,
+    l: Vec3,
+    v: Vec3,
+    material_id: u32,
+    roughness: f32,
+    roughness_y: f32,
+    diffuse: Vec3,
+    specular: Vec3,
+    u: [f32; 3],
+    /// Something else the renderer keeps in its records.
+    _primitive: u32,
+}
+
+/// A stream of `data` with `stride` bytes.
+fn stream<T>(data: *const T, stride: usize) -> cook_torrance_stream {
+    cook_torrance_stream {
+        data: data.cast::<c_void>(),
+        stride,
+    }
+}
+
+const NOT_GIVEN: cook_torrance_stream = cook_torrance_stream {
+    data: null(),
+    stride: 0,
+};
+
+/// Which optional streams a test gives.
+#[derive(Clone, Copy, Debug)]
+struct Given {
+    t: bool,
+    ids: bool,
+    params: bool,
+}
+
+/// The streams of the fields of `records`, as a renderer passes its hit records.
+fn record_streams(records: &[Record], given: Given) -> cook_torrance_hits {
+    let r = records.as_ptr();
+    let s = size_of::<Record>();
+    // SAFETY (of the field pointers): fields of the first record, in bounds.
+    let field = |offset: usize| stream(unsafe { r.cast::<u8>().add(offset) }, s);
+    let opt = |on: bool, offset: usize| if on { field(offset) } else { NOT_GIVEN };
+    cook_torrance_hits {
+        n: field(std::mem::offset_of!(Record, n)),
+        t: opt(given.t, std::mem::offset_of!(Record, t)),
+        l: field(std::mem::offset_of!(Record, l)),
+        v: field(std::mem::offset_of!(Record, v)),
+        material_id: opt(given.ids, std::mem::offset_of!(Record, material_id)),
+        roughness: opt(given.params, std::mem::offset_of!(Record, roughness)),
+        roughness_y: opt(given.params, std::mem::offset_of!(Record, roughness_y)),
+        diffuse: opt(given.params, std::mem::offset_of!(Record, diffuse)),
+        specular: opt(given.params, std::mem::offset_of!(Record, specular)),
+        u: field(std::mem::offset_of!(Record, u)),
+    }
+}
+
+/// The same data as separate arrays.
+struct Arrays {
+    n: Vec<Vec3>,
+    t: Vec<Vec3>,
+    l: Vec<Vec3>,
+    v: Vec<Vec3>,
+    ids: Vec<u32>,
+    roughness: Vec<f32>,
+    roughness_y: Vec<f32>,
+    diffuse: Vec<Vec3>,
+    specular: Vec<Vec3>,
+    u: Vec<[f32; 3]>,
+}
+
+impl Arrays {
+    fn of(records: &[Record]) -> Self {
+        Arrays {
+            n: records.iter().map(|r| r.n).collect(),
+            t: records.iter().map(|r| r.t).collect(),
+            l: records.iter().map(|r| r.l).collect(),
+            v: records.iter().map(|r| r.v).collect(),
+            ids: records.iter().map(|r| r.material_id).collect(),
+            roughness: records.iter().map(|r| r.roughness).collect(),
+            roughness_y: records.iter().map(|r| r.roughness_y).collect(),
+            diffuse: records.iter().map(|r| r.diffuse).collect(),
+            specular: records.iter().map(|r| r.specular).collect(),
+            u: records.iter().map(|r| r.u).collect(),
+        }
+    }
+
+    fn streams(&self, given: Given) -> cook_torrance_hits {
+        fn s<T>(v: &[T], on: bool) -> cook_torrance_stream {
+            if on {
+                stream(v.as_ptr(), size_of::<T>())
+            } else {
+                NOT_GIVEN
+            }
+        }
+        cook_torrance_hits {
+            n: s(&self.n, true),
+            t: s(&self.t, given.t),
+            l: s(&self.l, true),
+            v: s(&self.v, true),
+            material_id: s(&self.ids, given.ids),
+            roughness: s(&self.roughness, given.params),
+            roughness_y: s(&self.roughness_y, given.params),
+            diffuse: s(&self.diffuse, given.params),
+            specular: s(&self.specular, given.params),
+            u: s(&self.u, true),
+        }
+    }
+}
+
+/// Eight materials of random kinds, some anisotropic.
+fn materials(rng: &mut Rng) -> Vec<cook_torrance_material> {
+    let all: Vec<_> = combinations::all().collect();
+    (0..8)
+        .map(|k| {
+            let (form, d, g, f) = all[rng.below(all.len())];
+            let mut m = random_material(rng, form, d, g, f);
+            if d != Distribution::BlinnPhong && k % 2 == 0 {
+                m.roughness_y = rng.log_range(0.05, 1.0) as f32;
+            }
+            (&m).into()
+        })
+        .collect()
+}
+
+/// `count` random hit records over `materials`: random frames, streamed parameters valid for
+/// each element's material (Blinn–Phong stays isotropic).
+fn records(rng: &mut Rng, materials: &[cook_torrance_material], count: usize) -> Vec<Record> {
+    (0..count)
+        .map(|_| {
+            let n_unit = rng.unit_vector();
+            let id = rng.below(materials.len()) as u32;
+            let blinn = materials[id as usize].distribution == Distribution::BlinnPhong as u32;
+            let roughness = rng.log_range(0.05, 1.0) as f32;
+            let t = loop {
+                let t = rng.unit_vector();
+                if support::reference::dot(t, n_unit).abs() < 0.99 {
+                    break as_input(rng, t);
+                }
+            };
+            let (l, v) = (direction_above(rng, n_unit), direction_above(rng, n_unit));
+            let rgb = |rng: &mut Rng| {
+                Vec3::new(
+                    rng.uniform() as f32,
+                    rng.uniform() as f32,
+                    rng.uniform() as f32,
+                )
+            };
+            Record {
+                n: as_input(rng, n_unit),
+                t,
+                l: as_input(rng, l),
+                v: as_input(rng, v),
+                material_id: id,
+                roughness,
+                roughness_y: if blinn {
+                    0.0
+                } else {
+                    rng.log_range(0.05, 1.0) as f32
+                },
+                diffuse: rgb(rng),
+                specular: rgb(rng),
+                u: [0; 3].map(|_| rng.uniform() as f32),
+                _primitive: 7,
+            }
+        })
+        .collect()
+}
+
+/// The material of a record with its streamed fields substituted.
+fn substituted(materials: &[cook_torrance_material], r: &Record, given: Given) -> Material {
+    let raw = materials[if given.ids { r.material_id as usize } else { 0 }];
+    let mut m = *validated(&raw);
+    if given.params {
+        m.roughness = r.roughness;
+        m.roughness_y = r.roughness_y;
+        m.diffuse = r.diffuse;
+        m.specular = r.specular;
+    }
+    m
+}
+
+fn validated(raw: &cook_torrance_material) -> &Material {
+    let mut out = 0;
+    assert_eq!(
+        unsafe { cook_torrance_material_validate(raw) },
+        S::Ok,
+        "{}",
+        last_error()
+    );
+    out += 1;
+    assert_eq!(out, 1);
+    // SAFETY: validated; the layouts agree (tests/abi.rs).
+    unsafe { &*(raw as *const cook_torrance_material).cast::<Material>() }
+}
+
+fn eval_hits(
+    materials: &[cook_torrance_material],
+    hits: &cook_torrance_hits,
+    count: usize,
+) -> (S, Vec<Vec3>) {
+    let mut out = vec![Vec3::splat(-1.0); count];
+    let status = unsafe {
+        cook_torrance_eval_hits(
+            materials.as_ptr(),
+            materials.len(),
+            hits,
+            out.as_mut_ptr().cast(),
+            count,
+        )
+    };
+    (status, out)
+}
+
+fn bits(values: &[Vec3]) -> Vec<[u32; 3]> {
+    values
+        .iter()
+        .map(|v| v.to_array().map(f32::to_bits))
+        .collect()
+}
+
+const EVERY_COMBINATION: [Given; 4] = [
+    Given {
+        t: true,
+        ids: true,
+        params: true,
+    },
+    Given {
+        t: true,
+        ids: true,
+        params: false,
+    },
+    Given {
+        t: false,
+        ids: true,
+        params: true,
+    },
+    Given {
+        t: true,
+        ids: false,
+        params: true,
+    },
+];
+
+/// Without `t`, the records must be isotropic: drop roughness_y and anisotropic materials.
+fn isotropic(materials: &mut [cook_torrance_material], records: &mut [Record]) {
+    for m in materials {
+        m.roughness_y = 0.0;
+    }
+    for r in records {
+        r.roughness_y = 0.0;
+    }
+}
+
+#[test]
+fn every_element_is_the_per_call_result_of_its_substituted_material() {
+    let mut rng = Rng::new(21);
+    for given in EVERY_COMBINATION {
+        for count in [1, 7, 300, 1000] {
+            let mut materials = materials(&mut rng);
+            let mut records = records(&mut rng, &materials, count);
+            if !given.t {
+                isotropic(&mut materials, &mut records);
+            }
+            if !given.ids && !given.t {
+                materials[0].roughness_y = 0.0;
+            }
+            if !given.ids {
+                // Every element uses materials[0]: keep Blinn–Phong isotropic.
+                if materials[0].distribution == Distribution::BlinnPhong as u32 {
+                    records.iter_mut().for_each(|r| r.roughness_y = 0.0);
+                }
+            }
+            let (status, out) = eval_hits(&materials, &record_streams(&records, given), count);
+            assert_eq!(status, S::Ok, "{given:?}: {}", last_error());
+            for (r, got) in records.iter().zip(&out) {
+                let m = substituted(&materials, r, given);
+                let want = if given.t {
+                    model::eval_tangent(&m, r.n, r.t, r.l, r.v)
+                } else {
+                    model::eval(&m, r.n, r.l, r.v)
+                };
+                let (_, peak) = support::cases::reference_and_peak(
+                    &Material {
+                        roughness_y: 0.0,
+                        ..m
+                    },
+                    r.n,
+                    r.l,
+                    r.v,
+                );
+                for c in 0..3 {
+                    // Within the accuracy bound of each other (the kernels fuse
+                    // multiply–adds), relative to a small fraction of the lobe's scale.
+                    let floor = (1e-6 * peak).max(1e-30) + 1e-6 * f64::from(want[c]).abs();
+                    let e = relative_error(f64::from(got[c]), f64::from(want[c]), floor);
+                    assert!(e < 2e-5, "{given:?} {m:?} {r:?}: {got} vs {want}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn records_arrays_and_stride_zero_give_the_same_bits() {
+    let mut rng = Rng::new(22);
+    for given in EVERY_COMBINATION {
+        let mut materials = materials(&mut rng);
+        let mut records = records(&mut rng, &materials, 700);
+        if !given.t {
+            isotropic(&mut materials, &mut records);
+        }
+        if !given.ids && materials[0].distribution == Distribution::BlinnPhong as u32 {
+            records.iter_mut().for_each(|r| r.roughness_y = 0.0);
+        }
+        let arrays = Arrays::of(&records);
+        let (s1, aos) = eval_hits(&materials, &record_streams(&records, given), records.len());
+        let (s2, soa) = eval_hits(&materials, &arrays.streams(given), records.len());
+        assert_eq!((s1, s2), (S::Ok, S::Ok), "{}", last_error());
+        assert_eq!(bits(&aos), bits(&soa), "{given:?}");
+        // Stride 0: element 5 for everyone equals element 5 alone.
+        let mut one = record_streams(&records[5..6], given);
+        for s in [
+            &mut one.n,
+            &mut one.t,
+            &mut one.l,
+            &mut one.v,
+            &mut one.material_id,
+            &mut one.roughness,
+            &mut one.roughness_y,
+            &mut one.diffuse,
+            &mut one.specular,
+            &mut one.u,
+        ] {
+            s.stride = 0;
+        }
+        let (s3, repeated) = eval_hits(&materials, &one, 100);
+        assert_eq!(s3, S::Ok, "{}", last_error());
+        assert!(
+            repeated
+                .iter()
+                .all(|x| x.to_array().map(f32::to_bits) == bits(&aos[5..6])[0])
+        );
+    }
+}
+
+#[test]
+fn pdf_and_sample_are_the_per_call_results() {
+    let mut rng = Rng::new(23);
+    for given in EVERY_COMBINATION {
+        let mut materials = materials(&mut rng);
+        let mut records = records(&mut rng, &materials, 300);
+        if !given.t {
+            isotropic(&mut materials, &mut records);
+        }
+        if !given.ids && materials[0].distribution == Distribution::BlinnPhong as u32 {
+            records.iter_mut().for_each(|r| r.roughness_y = 0.0);
+        }
+        let hits = record_streams(&records, given);
+        let mut pdf = vec![-1.0f32; records.len()];
+        let mut samples = vec![cook_torrance_sample_result::default(); records.len()];
+        let (p, s) = unsafe {
+            (
+                cook_torrance_pdf_hits(
+                    materials.as_ptr(),
+                    8,
+                    &hits,
+                    pdf.as_mut_ptr(),
+                    records.len(),
+                ),
+                cook_torrance_sample_hits(
+                    materials.as_ptr(),
+                    8,
+                    &hits,
+                    samples.as_mut_ptr(),
+                    records.len(),
+                ),
+            )
+        };
+        assert_eq!((p, s), (S::Ok, S::Ok), "{}", last_error());
+        for ((r, got_pdf), got) in records.iter().zip(&pdf).zip(&samples) {
+            let m = substituted(&materials, r, given);
+            let (want_pdf, want) = if given.t {
+                (
+                    model::pdf_tangent(&m, r.n, r.t, r.l, r.v),
+                    model::sample_tangent(&m, r.n, r.t, r.v, r.u),
+                )
+            } else {
+                (
+                    model::pdf(&m, r.n, r.l, r.v),
+                    model::sample(&m, r.n, r.v, r.u),
+                )
+            };
+            assert_eq!(got_pdf.to_bits(), want_pdf.to_bits(), "{given:?} {r:?}");
+            assert_eq!(
+                *got,
+                cook_torrance_sample_result::from(want),
+                "{given:?} {r:?}"
+            );
+        }
+    }
+}
+
+/// A change that makes a record invalid.
+type Spoil = fn(&mut Record);
+
+#[test]
+fn element_errors_zero_their_element_only_and_name_the_field() {
+    let mut rng = Rng::new(24);
+    let materials = materials(&mut rng);
+    let given = Given {
+        t: true,
+        ids: true,
+        params: true,
+    };
+    let good = records(&mut rng, &materials, 40);
+    let (_, clean) = eval_hits(&materials, &record_streams(&good, given), good.len());
+    // Blinn–Phong, isotropic: a streamed roughness_y makes its elements invalid.
+    let blinn = cook_torrance_material {
+        distribution: Distribution::BlinnPhong as u32,
+        roughness_y: 0.0,
+        ..materials[0]
+    };
+    let bad: [(&str, Spoil); 12] = [
+        ("n", |r| r.n = Vec3::ZERO),
+        ("t", |r| r.t = Vec3::new(f32::NAN, 0.0, 1.0)),
+        ("t", |r| r.t = r.n * 3.0),
+        ("l", |r| r.l = Vec3::new(0.0, f32::INFINITY, 1.0)),
+        ("v", |r| r.v = Vec3::ZERO),
+        ("material_id", |r| r.material_id = 9),
+        ("roughness", |r| r.roughness = 0.0),
+        ("roughness", |r| r.roughness = f32::NAN),
+        ("roughness_y", |r| r.roughness_y = -0.5),
+        ("diffuse", |r| r.diffuse.y = -1.0),
+        ("specular", |r| r.specular.z = f32::INFINITY),
+        ("roughness_y", |r| r.material_id = 8),
+    ];
+    let mut with_blinn = materials.clone();
+    with_blinn.push(blinn);
+    for (field, spoil) in bad {
+        let mut records = good.clone();
+        spoil(&mut records[17]);
+        spoil(&mut records[30]);
+        let (status, out) = eval_hits(&with_blinn, &record_streams(&records, given), records.len());
+        let words = [
+            format!("hits->{field}[17]"),
+            "2 invalid elements".to_owned(),
+        ];
+        expect(
+            status,
+            S::InvalidArgument,
+            "cook_torrance_eval_hits",
+            &words.iter().map(String::as_str).collect::<Vec<_>>(),
+        );
+        for (i, (got, want)) in out.iter().zip(&clean).enumerate() {
+            if i == 17 || i == 30 {
+                assert_eq!(*got, Vec3::ZERO, "{field}");
+            } else if records[i].material_id < 8 {
+                assert_eq!(got.to_array(), want.to_array(), "{field}: element {i}");
+            }
+        }
+    }
+    // An anisotropic element without a tangent.
+    let (status, _) = eval_hits(
+        &materials,
+        &record_streams(&good, Given { t: false, ..given }),
+        good.len(),
+    );
+    expect(
+        status,
+        S::InvalidArgument,
+        "cook_torrance_eval_hits",
+        &["hits->t[", "anisotropic"],
+    );
+    // u outside [0, 1] for the sampler.
+    let mut records = good.clone();
+    records[3].u[1] = 1.5;
+    let mut samples = vec![cook_torrance_sample_result::default(); records.len()];
+    let status = unsafe {
+        cook_torrance_sample_hits(
+            materials.as_ptr(),
+            8,
+            &record_streams(&records, given),
+            samples.as_mut_ptr(),
+            records.len(),
+        )
+    };
+    expect(
+        status,
+        S::InvalidArgument,
+        "cook_torrance_sample_hits",
+        &["hits->u[3]"],
+    );
+    assert_eq!(samples[3].weight, cook_torrance_rgb::default());
+    assert_eq!(samples[3].pdf, 0.0);
+    let n = good[3].n.normalize();
+    assert!(
+        (Vec3::from(samples[3].l) - n).length() < 1e-6,
+        "the unit normal"
+    );
+}
+
+#[test]
+fn call_errors_write_nothing() {
+    let mut rng = Rng::new(25);
+    let mut materials = materials(&mut rng);
+    let given = Given {
+        t: true,
+        ids: true,
+        params: true,
+    };
+    let records = records(&mut rng, &materials, 20);
+    let hits = record_streams(&records, given);
+    let count = records.len();
+    let function = "cook_torrance_eval_hits";
+    let untouched = |out: &[Vec3]| out.iter().all(|x| *x == Vec3::splat(-1.0));
+    let call = |materials: *const cook_torrance_material,
+                material_count: usize,
+                hits: *const cook_torrance_hits,
+                out: *mut cook_torrance_rgb| unsafe {
+        cook_torrance_eval_hits(materials, material_count, hits, out, count)
+    };
+    let mut out = vec![Vec3::splat(-1.0); count];
+    let o = out.as_mut_ptr().cast::<cook_torrance_rgb>();
+    expect(
+        call(null(), 8, &hits, o),
+        S::NullPointer,
+        function,
+        &["materials"],
+    );
+    expect(
+        call(materials.as_ptr(), 8, null(), o),
+        S::NullPointer,
+        function,
+        &["hits"],
+    );
+    expect(
+        call(materials.as_ptr(), 8, &hits, null_mut()),
+        S::NullPointer,
+        function,
+        &["out"],
+    );
+    expect(
+        call(materials.as_ptr(), 0, &hits, o),
+        S::InvalidArgument,
+        function,
+        &["material_count"],
+    );
+    for (name, strip) in [
+        (
+            "hits->n",
+            (|h: &mut cook_torrance_hits| h.n.data = null()) as fn(&mut _),
+        ),
+        ("hits->l", |h| h.l.data = null()),
+        ("hits->v", |h| h.v.data = null()),
+    ] {
+        let mut h = hits;
+        strip(&mut h);
+        expect(
+            call(materials.as_ptr(), 8, &h, o),
+            S::NullPointer,
+            function,
+            &[name],
+        );
+    }
+    // Streams a function ignores are not read: no u for eval, no l for sample.
+    let mut no_u = hits;
+    no_u.u.data = null();
+    assert_eq!(
+        call(materials.as_ptr(), 8, &no_u, o),
+        S::Ok,
+        "{}",
+        last_error()
+    );
+    out.fill(Vec3::splat(-1.0));
+    let o = out.as_mut_ptr().cast::<cook_torrance_rgb>();
+    // An invalid material, used or not.
+    let saved = materials[6];
+    materials[6].roughness = -1.0;
+    expect(
+        call(materials.as_ptr(), 8, &hits, o),
+        S::InvalidMaterial,
+        function,
+        &["materials[6]", "roughness"],
+    );
+    materials[6] = saved;
+    materials[6].multiscatter = 7;
+    expect(
+        call(materials.as_ptr(), 8, &hits, o),
+        S::InvalidMaterial,
+        function,
+        &["materials[6]", "multiscatter"],
+    );
+    materials[6] = saved;
+    // Misaligned data, strides not a multiple of 4, lengths beyond the address space.
+    let mut h = hits;
+    h.roughness.data = unsafe { h.roughness.data.cast::<u8>().add(1) }.cast();
+    expect(
+        call(materials.as_ptr(), 8, &h, o),
+        S::InvalidArgument,
+        function,
+        &["hits->roughness", "aligned"],
+    );
+    let mut h = hits;
+    h.diffuse.stride = 6;
+    expect(
+        call(materials.as_ptr(), 8, &h, o),
+        S::InvalidArgument,
+        function,
+        &["hits->diffuse", "stride"],
+    );
+    let mut h = hits;
+    h.specular.stride = usize::MAX / 4 * 4;
+    expect(
+        call(materials.as_ptr(), 8, &h, o),
+        S::InvalidArgument,
+        function,
+        &["hits->specular"],
+    );
+    // out overlapping a stream's bytes, or the materials.
+    let mut aliased = records.clone();
+    let h = record_streams(&aliased, given);
+    let inside = unsafe { aliased.as_mut_ptr().cast::<u8>().add(8) }.cast::<cook_torrance_rgb>();
+    expect(
+        call(materials.as_ptr(), 8, &h, inside),
+        S::InvalidArgument,
+        function,
+        &["overlaps"],
+    );
+    expect(
+        call(materials.as_ptr(), 8, &hits, materials.as_mut_ptr().cast()),
+        S::InvalidArgument,
+        function,
+        &["overlaps", "materials"],
+    );
+    assert!(untouched(&out));
+    // count == 0 succeeds at once, whatever the pointers.
+    assert_eq!(
+        unsafe { cook_torrance_eval_hits(null(), 0, null(), null_mut(), 0) },
+        S::Ok
+    );
+}
+
+#[test]
+fn version_one_functions_refuse_anisotropic_materials_and_name_the_tangent_function() {
+    let m: cook_torrance_material = (&Material {
+        roughness: 0.2,
+        roughness_y: 0.6,
+        ..Material::DEFAULT
+    })
+        .into();
+    let (n, l, v) = (
+        cook_torrance_vec3 {
+            x: 0.0,
+            y: 0.0,
+            z: 1.0,
+        },
+        cook_torrance_vec3 {
+            x: 0.3,
+            y: 0.0,
+            z: 1.0,
+        },
+        cook_torrance_vec3 {
+            x: -0.3,
+            y: 0.1,
+            z: 1.0,
+        },
+    );
+    let mut rgb = cook_torrance_rgb::default();
+    let mut terms = cook_torrance_terms::default();
+    let mut p = 0.0f32;
+    let mut s = cook_torrance_sample_result::default();
+    unsafe {
+        expect(
+            cook_torrance_eval(&m, n, l, v, &mut rgb),
+            S::InvalidArgument,
+            "cook_torrance_eval",
+            &["cook_torrance_eval_tangent", "roughness_y"],
+        );
+        expect(
+            cook_torrance_eval_terms(&m, n, l, v, &mut terms),
+            S::InvalidArgument,
+            "cook_torrance_eval_terms",
+            &["cook_torrance_eval_terms_tangent"],
+        );
+        expect(
+            cook_torrance_pdf(&m, n, l, v, &mut p),
+            S::InvalidArgument,
+            "cook_torrance_pdf",
+            &["cook_torrance_pdf_tangent"],
+        );
+        expect(
+            cook_torrance_sample(&m, n, v, 0.5, 0.5, 0.5, &mut s),
+            S::InvalidArgument,
+            "cook_torrance_sample",
+            &["cook_torrance_sample_tangent"],
+        );
+        expect(
+            cook_torrance_eval_batch(&m, &n, &l, &v, &mut rgb, 1),
+            S::InvalidArgument,
+            "cook_torrance_eval_batch",
+            &["cook_torrance_eval_hits"],
+        );
+        assert_eq!(rgb, cook_torrance_rgb::default(), "nothing written");
+        // With a tangent they work, and a bad tangent is an invalid argument naming t.
+        assert_eq!(cook_torrance_eval_tangent(&m, n, l, l, v, &mut rgb), S::Ok);
+        assert!(rgb.r > 0.0);
+        assert_eq!(
+            cook_torrance_eval_terms_tangent(&m, n, l, l, v, &mut terms),
+            S::Ok
+        );
+        assert_eq!(cook_torrance_pdf_tangent(&m, n, l, l, v, &mut p), S::Ok);
+        assert!(p > 0.0);
+        assert_eq!(
+            cook_torrance_sample_tangent(&m, n, l, v, 0.9, 0.3, 0.6, &mut s),
+            S::Ok
+        );
+        assert!(s.pdf > 0.0);
+        let zero = cook_torrance_vec3::default();
+        let nan = cook_torrance_vec3 {
+            x: f32::NAN,
+            y: 0.0,
+            z: 0.0,
+        };
+        let parallel = cook_torrance_vec3 {
+            x: 0.0,
+            y: 0.0,
+            z: -2.0,
+        };
+        for t in [zero, nan, parallel] {
+            expect(
+                cook_torrance_eval_tangent(&m, n, t, l, v, &mut rgb),
+                S::InvalidArgument,
+                "cook_torrance_eval_tangent",
+                &["t "],
+            );
+            expect(
+                cook_torrance_pdf_tangent(&m, n, t, l, v, &mut p),
+                S::InvalidArgument,
+                "cook_torrance_pdf_tangent",
+                &["t "],
+            );
+            expect(
+                cook_torrance_sample_tangent(&m, n, t, v, 0.5, 0.5, 0.5, &mut s),
+                S::InvalidArgument,
+                "cook_torrance_sample_tangent",
+                &["t "],
+            );
+        }
+    }
+}
+
+#[test]
+fn abi_two_material_fields_are_validated() {
+    let base = Material::DEFAULT;
+    let cases: [(Material, &str); 5] = [
+        (
+            Material {
+                roughness_y: -0.1,
+                ..base
+            },
+            "roughness_y",
+        ),
+        (
+            Material {
+                roughness_y: f32::NAN,
+                ..base
+            },
+            "roughness_y",
+        ),
+        (
+            Material {
+                distribution: Distribution::BlinnPhong,
+                roughness_y: 0.5,
+                ..base
+            },
+            "roughness_y",
+        ),
+        (
+            Material {
+                multiscatter: model::Multiscatter::Scale,
+                ..base
+            },
+            "multiscatter",
+        ),
+        (
+            Material {
+                form: model::Form::Lecture,
+                multiscatter: model::Multiscatter::Lobe,
+                ..base
+            },
+            "multiscatter",
+        ),
+    ];
+    for (m, field) in cases {
+        let raw: cook_torrance_material = (&m).into();
+        expect(
+            unsafe { cook_torrance_material_validate(&raw) },
+            S::InvalidMaterial,
+            "cook_torrance_material_validate",
+            &[field],
+        );
+    }
+    let mut raw: cook_torrance_material = (&base).into();
+    raw.multiscatter = 3;
+    expect(
+        unsafe { cook_torrance_material_validate(&raw) },
+        S::InvalidMaterial,
+        "cook_torrance_material_validate",
+        &["multiscatter = 3"],
+    );
+    // Valid: 0 (isotropic), equal to roughness, and Blinn–Phong with roughness_y = roughness.
+    for m in [
+        Material {
+            roughness_y: 0.0,
+            ..base
+        },
+        Material {
+            roughness_y: 0.7,
+            ..base
+        },
+        Material {
+            distribution: Distribution::BlinnPhong,
+            roughness_y: base.roughness,
+            ..base
+        },
+    ] {
+        let raw: cook_torrance_material = (&m).into();
+        assert_eq!(
+            unsafe { cook_torrance_material_validate(&raw) },
+            S::Ok,
+            "{}",
+            last_error()
+        );
+    }
+    let mut d = cook_torrance_material::from(&base);
+    d.roughness_y = 9.0;
+    assert_eq!(unsafe { cook_torrance_material_default(&mut d) }, S::Ok);
+    assert_eq!(
+        (d.roughness_y, d.multiscatter),
+        (0.0, COOK_TORRANCE_MULTISCATTER_NONE)
+    );
+}
