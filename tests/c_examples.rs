@@ -75,7 +75,7 @@ fn check_basic(stdout: &str) {
     let lines: Vec<&str> = stdout.lines().collect();
     assert_eq!(
         lines[0],
-        format!("cook_torrance {}, ABI 1", env!("CARGO_PKG_VERSION"))
+        format!("cook_torrance {}, ABI 2", env!("CARGO_PKG_VERSION"))
     );
     let gold = Material::preset("gold").unwrap();
     let (n, v) = (Vec3::Z, Vec3::new(-0.5, 0.0, 1.0));
@@ -181,8 +181,8 @@ fn cmake_package_rejects_an_incompatible_version() {
     let dir = c::scratch("cmake-version");
     std::fs::write(
         dir.join("CMakeLists.txt"),
-        "cmake_minimum_required(VERSION 3.13)\nproject(probe C)\nfind_package(cook_torrance 0.2 QUIET)\n\
-         if(cook_torrance_FOUND)\n  message(FATAL_ERROR \"0.2 accepted\")\nendif()\n\
+        "cmake_minimum_required(VERSION 3.13)\nproject(probe C)\nfind_package(cook_torrance 0.3 QUIET)\n\
+         if(cook_torrance_FOUND)\n  message(FATAL_ERROR \"0.3 accepted\")\nendif()\n\
          find_package(cook_torrance 0.2 REQUIRED)\n",
     )
     .unwrap();

@@ -75,7 +75,7 @@ fn field_words(of: Field) -> BoxedStrategy<Vec<u32>> {
 /// without an edit here.
 fn material() -> impl Strategy<Value = cook_torrance_material> {
     let fields: Vec<_> = Material::FIELDS.iter().map(|&f| field_words(f)).collect();
-    fields.prop_map(|values| {
+    (fields, 0u8..4).prop_map(|(values, abi2)| {
         let mut words = [0u32; size_of::<cook_torrance_material>() / 4];
         for (field, value) in Material::FIELDS.iter().zip(values) {
             let at = field.offset / 4;
@@ -83,7 +83,13 @@ fn material() -> impl Strategy<Value = cook_torrance_material> {
         }
         // SAFETY: cook_torrance_material is plain data of u32 and f32 words, every bit pattern
         // a value; the words array has its size and at least its alignment.
-        unsafe { std::mem::transmute::<_, cook_torrance_material>(words) }
+        let mut m = unsafe { std::mem::transmute::<_, cook_torrance_material>(words) };
+        // Three materials in four keep the ABI 2 fields at their defaults, which the version 1
+        // functions fuzzed here accept (anisotropy and multiscatter are refused by them).
+        if abi2 != 0 {
+            (m.roughness_y, m.multiscatter) = (0.0, COOK_TORRANCE_MULTISCATTER_NONE);
+        }
+        m
     })
 }
 
