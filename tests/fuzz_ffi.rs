@@ -83,7 +83,12 @@ fn material() -> impl Strategy<Value = cook_torrance_material> {
         }
         // SAFETY: cook_torrance_material is plain data of u32 and f32 words, every bit pattern
         // a value; the words array has its size and at least its alignment.
-        let mut m = unsafe { std::mem::transmute::<_, cook_torrance_material>(words) };
+        let mut m = unsafe {
+            std::mem::transmute::<
+                [u32; size_of::<cook_torrance_material>() / 4],
+                cook_torrance_material,
+            >(words)
+        };
         // Three materials in four keep the ABI 2 fields at their defaults, which the version 1
         // functions fuzzed here accept (anisotropy and multiscatter are refused by them).
         if abi2 != 0 {
