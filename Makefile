@@ -37,7 +37,7 @@ build:
 # The tests link C programs against target/debug/libcook_torrance.{a,so}: build them first.
 # The value, bad-input, fuzz and kernel tests run again on each instruction-set path
 # (COOK_TORRANCE_ISA; a path this CPU lacks falls back to the fastest it has).
-ISA_TESTS := --test values --test bad_input --test fuzz_ffi --test kernels
+ISA_TESTS := --test values --test bad_input --test fuzz_ffi --test kernels --test hits
 test: test-deps lint
 	$(CARGO) build --features test-hooks
 	COOK_TORRANCE_NO_SKIP=1 $(CARGO) test --no-fail-fast --features test-hooks
