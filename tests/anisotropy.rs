@@ -9,7 +9,9 @@ mod support;
 use cook_torrance::model::{self, Distribution, Form, Fresnel, Masking, Material};
 use glam::Vec3;
 use std::f64::consts::PI;
-use support::cases::{PEAK_FRACTION, as_input, direction_above, random_material};
+use support::cases::{
+    PEAK_FRACTION, as_input, direction_above, mirror_configuration, random_material,
+};
 use support::reference::{self as r, V};
 use support::rng::Rng;
 use support::{chi2, combinations, quadrature, relative_error};
@@ -27,16 +29,7 @@ fn anisotropic_combinations() -> impl Iterator<Item = (Form, Distribution, Maski
 fn reference_and_peak(m: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> (V, f64) {
     let f = r::from_f32;
     let want = r::eval_tangent(m, f(n), f(t), f(l), f(v)).total();
-    let (n_unit, v_unit) = (r::normalize(f(n)), r::normalize(f(v)));
-    let n_unit = if m.two_sided() && r::dot(n_unit, v_unit) < 0.0 {
-        r::scale(n_unit, -1.0)
-    } else {
-        n_unit
-    };
-    let mirror = r::add(
-        r::scale(n_unit, 2.0 * r::dot(v_unit, n_unit)),
-        r::scale(v_unit, -1.0),
-    );
+    let [n_unit, mirror, v_unit] = mirror_configuration(m, n, v);
     let at_mirror = r::eval_tangent(m, n_unit, f(t), mirror, v_unit).total();
     let peak = at_mirror.iter().chain(&want).fold(0.0f64, |a, &b| a.max(b));
     (want, peak)

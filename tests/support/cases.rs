@@ -146,6 +146,18 @@ pub fn case_at(rng: &mut Rng, m: Material, n_unit: V, l_dir: V, v_dir: V) -> Cas
 /// the normal facing `v`, for a two-sided material) or at `l`.
 pub fn reference_and_peak(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> (r::Terms, f64) {
     let reference = r::eval(m, r::from_f32(n), r::from_f32(l), r::from_f32(v));
+    let [n_unit, mirror, v_unit] = mirror_configuration(m, n, v);
+    let at_mirror = r::eval(m, n_unit, mirror, v_unit).total();
+    let peak = at_mirror
+        .iter()
+        .chain(reference.total().iter())
+        .fold(0.0f64, |a, &b| a.max(b));
+    (reference, peak)
+}
+
+/// `[n̂, mirror, v̂]`: the unit normal facing `v` for a two-sided material, `v`'s mirror
+/// direction about it, and the unit `v`, where a lobe has its peak.
+pub fn mirror_configuration(m: &Material, n: Vec3, v: Vec3) -> [V; 3] {
     let (n_unit, v_unit) = (r::normalize(r::from_f32(n)), r::normalize(r::from_f32(v)));
     let n_unit = if m.two_sided() && r::dot(n_unit, v_unit) < 0.0 {
         r::scale(n_unit, -1.0)
@@ -156,12 +168,7 @@ pub fn reference_and_peak(m: &Material, n: Vec3, l: Vec3, v: Vec3) -> (r::Terms,
         r::scale(n_unit, 2.0 * r::dot(v_unit, n_unit)),
         r::scale(v_unit, -1.0),
     );
-    let at_mirror = r::eval(m, n_unit, mirror, v_unit).total();
-    let peak = at_mirror
-        .iter()
-        .chain(reference.total().iter())
-        .fold(0.0f64, |a, &b| a.max(b));
-    (reference, peak)
+    [n_unit, mirror, v_unit]
 }
 
 /// Asserts that `got` is within `tolerance` (relative, with the floor [`PEAK_FRACTION`] of
