@@ -9,7 +9,7 @@
 //! ([`super::kernel::select_packet`]); the values are scattered back. The density and the
 //! sampler are computed element by element. Nothing allocates.
 
-use super::kernel::{self, CHUNK, Packet, PacketElement};
+use super::kernel::{self, CHUNK, Column, Packet};
 use super::{group_by_id, runs};
 use crate::model::{self, Azimuths, Distribution, Lobe, Material, Sample, is_valid_direction};
 use glam::Vec3;
@@ -122,16 +122,33 @@ enum Reads {
     Numbers,
 }
 
-/// One element, read and checked: its material with the streamed fields substituted.
+/// One element, read and checked: its inputs, its material and the parameters that replace the
+/// material's (the material's own where their stream is not given).
 #[derive(Clone, Copy, Debug)]
-struct Element {
-    material: Material,
-    id: u32,
+struct Element<'m> {
+    material: &'m Material,
     n: Vec3,
     t: Option<Vec3>,
     l: Vec3,
     v: Vec3,
     u: [f32; 3],
+    roughness: f32,
+    roughness_y: f32,
+    diffuse: Vec3,
+    specular: Vec3,
+}
+
+impl Element<'_> {
+    /// The material with the streamed parameters substituted, for the per-call functions.
+    fn substituted(&self) -> Material {
+        Material {
+            roughness: self.roughness,
+            roughness_y: self.roughness_y,
+            diffuse: self.diffuse,
+            specular: self.specular,
+            ..*self.material
+        }
+    }
 }
 
 /// `(field, reason)` of an invalid element.
@@ -142,19 +159,12 @@ const NOT_FINITE: &str = "is zero or not finite";
 /// Element `i` of `hits`, or why it is invalid (the first field at fault, in the order of
 /// `cook_torrance_hits`).
 #[inline(always)]
-fn element(
-    materials: &[Material],
+fn element<'m>(
+    materials: &'m [Material],
     hits: &Hits<'_>,
     i: usize,
     reads: Reads,
-) -> Result<Element, Invalid> {
-    let direction = |field, w: Vec3| {
-        if is_valid_direction(w) {
-            Ok(w)
-        } else {
-            Err((field, NOT_FINITE))
-        }
-    };
+) -> Result<Element<'m>, Invalid> {
     let n = direction("n", hits.n.get(i))?;
     let t = match hits.t {
         Some(t) => {
@@ -172,36 +182,25 @@ fn element(
     };
     let v = direction("v", hits.v.get(i))?;
     let id = hits.material_id.map_or(0, |s| s.get(i));
-    let mut material = *usize::try_from(id)
+    let material = usize::try_from(id)
         .ok()
         .and_then(|id| materials.get(id))
         .ok_or(("material_id", "is not below material_count"))?;
-    if let Some(s) = hits.roughness {
-        material.roughness = s.get(i);
-        if !(material.roughness > 0.0 && material.roughness.is_finite()) {
-            return Err(("roughness", "is not > 0 and finite"));
-        }
-    }
-    if let Some(s) = hits.roughness_y {
-        material.roughness_y = s.get(i);
-        if !(material.roughness_y >= 0.0 && material.roughness_y.is_finite()) {
-            return Err(("roughness_y", "is not >= 0 and finite"));
-        }
-    }
-    let colour = |field, c: Vec3| {
-        if c.is_finite() && c.min_element() >= 0.0 {
-            Ok(c)
-        } else {
-            Err((field, "has a channel that is negative or not finite"))
-        }
+    let roughness = match hits.roughness {
+        Some(s) => Some(s.get(i))
+            .filter(|&m| is_valid_roughness(m))
+            .ok_or(("roughness", "is not > 0 and finite"))?,
+        None => material.roughness,
     };
-    if let Some(s) = hits.diffuse {
-        material.diffuse = colour("diffuse", s.get(i))?;
-    }
-    if let Some(s) = hits.specular {
-        material.specular = colour("specular", s.get(i))?;
-    }
-    if material.is_anisotropic() {
+    let roughness_y = match hits.roughness_y {
+        Some(s) => Some(s.get(i))
+            .filter(|&m| is_valid_roughness_y(m))
+            .ok_or(("roughness_y", "is not >= 0 and finite"))?,
+        None => material.roughness_y,
+    };
+    let diffuse = colour("diffuse", hits.diffuse, i, material.diffuse)?;
+    let specular = colour("specular", hits.specular, i, material.specular)?;
+    if is_anisotropic(roughness, roughness_y) {
         if material.distribution == Distribution::BlinnPhong {
             return Err((
                 "roughness_y",
@@ -224,16 +223,73 @@ fn element(
     };
     Ok(Element {
         material,
-        id,
         n,
         t,
         l,
         v,
         u,
+        roughness,
+        roughness_y,
+        diffuse,
+        specular,
     })
 }
 
-/// Counts the invalid elements and remembers the first.
+/// Whether a streamed roughness is valid: `> 0` and finite (on the bits, branch-free: the
+/// positive finite numbers are the bit patterns `1 ..= 0x7f7f_ffff`).
+#[inline(always)]
+fn is_valid_roughness(m: f32) -> bool {
+    m.to_bits().wrapping_sub(1) < 0x7f7f_ffff
+}
+
+/// Whether a streamed roughness along the bitangent is valid: `>= 0` and finite (0 is
+/// isotropic; −0 too).
+#[inline(always)]
+fn is_valid_roughness_y(m: f32) -> bool {
+    let b = m.to_bits();
+    (b < 0x7f80_0000) | (b == 0x8000_0000)
+}
+
+/// Whether an element of these roughnesses is anisotropic (as `Material::is_anisotropic`).
+#[inline(always)]
+fn is_anisotropic(roughness: f32, roughness_y: f32) -> bool {
+    roughness_y > 0.0 && roughness_y != roughness
+}
+
+/// Whether a streamed colour is valid: every channel `>= 0` and finite.
+#[inline(always)]
+fn is_valid_colour(c: Vec3) -> bool {
+    is_valid_roughness_y(c.x) & is_valid_roughness_y(c.y) & is_valid_roughness_y(c.z)
+}
+
+/// `w`, checked as a direction.
+#[inline(always)]
+fn direction(field: &'static str, w: Vec3) -> Result<Vec3, Invalid> {
+    if is_valid_direction(w) {
+        Ok(w)
+    } else {
+        Err((field, NOT_FINITE))
+    }
+}
+
+/// Element `i` of the colour stream `stream`, checked, or `own` when it is not given.
+#[inline(always)]
+fn colour(
+    field: &'static str,
+    stream: Option<Stream<'_, Vec3>>,
+    i: usize,
+    own: Vec3,
+) -> Result<Vec3, Invalid> {
+    match stream {
+        Some(s) => Some(s.get(i))
+            .filter(|&c| is_valid_colour(c))
+            .ok_or((field, "has a channel that is negative or not finite")),
+        None => Ok(own),
+    }
+}
+
+/// Counts the invalid elements and remembers the first (the one of the lowest index, whatever
+/// the order they are met in).
 #[derive(Default)]
 struct Report {
     first: Option<(usize, Invalid)>,
@@ -242,7 +298,9 @@ struct Report {
 
 impl Report {
     fn add(&mut self, i: usize, why: Invalid) {
-        self.first.get_or_insert((i, why));
+        if self.first.is_none_or(|(first, _)| i < first) {
+            self.first = Some((i, why));
+        }
         self.count += 1;
     }
 
@@ -263,6 +321,10 @@ impl Report {
 /// with its streamed fields substituted. Every material must be valid, `out` as long as the
 /// streams.
 ///
+/// A chunk's elements are put in order of material id first (only the ids are read for it);
+/// then each run of one id is read, checked and pushed straight into the packet of its
+/// material's kernel, whose values are scattered back.
+///
 /// # Errors
 /// The invalid elements, which are set to zero while the others are evaluated.
 pub fn eval_hits(
@@ -271,59 +333,56 @@ pub fn eval_hits(
     out: &mut [Vec3],
 ) -> Result<(), InvalidHits> {
     let mut report = Report::default();
-    let mut elements = [None; CHUNK];
     let mut ids = [0u32; CHUNK];
     let mut order = [0u16; CHUNK];
     let mut packet = Packet::new();
     let isa = kernel::active();
+    let mixed = hits.material_id.filter(|s| !s.is_uniform());
     for start in (0..out.len()).step_by(CHUNK) {
         let len = CHUNK.min(out.len() - start);
-        for k in 0..len {
-            elements[k] = match element(materials, hits, start + k, Reads::Light) {
-                Ok(e) => Some(e),
-                Err(why) => {
-                    report.add(start + k, why);
-                    None
-                }
-            };
-            // Invalid elements sort after every material.
-            ids[k] = elements[k].map_or(u32::MAX, |e| e.id);
-        }
-        let single = hits.material_id.is_none_or(|s| s.is_uniform());
-        if single {
-            for (k, o) in order[..len].iter_mut().enumerate() {
-                *o = k as u16;
-            }
-        } else {
-            group_by_id(&ids[..len], &mut order[..len]);
-        }
         let out = &mut out[start..start + len];
-        for (id, run) in runs(len, |k| ids[usize::from(order[k])]) {
-            let index = &order[run];
-            let Some(material) = usize::try_from(id).ok().and_then(|id| materials.get(id)) else {
-                // The invalid elements (their id is u32::MAX).
-                for &k in index {
-                    out[usize::from(k)] = Vec3::ZERO;
+        // What invalid elements keep; the others are overwritten.
+        out.fill(Vec3::ZERO);
+        let order = &mut order[..len];
+        match mixed {
+            Some(stream) => {
+                for (k, id) in ids[..len].iter_mut().enumerate() {
+                    *id = stream.get(start + k);
                 }
-                continue;
-            };
-            let valid = index
-                .iter()
-                .filter_map(|&k| elements[usize::from(k)].map(|e| (k, e)));
-            let Some(kernels) = kernel::select_packet(isa, material) else {
-                // The portable path: the per-call functions, which it equals bit for bit.
-                for (k, e) in valid {
-                    out[usize::from(k)] = match e.t {
-                        Some(t) => model::eval_tangent(&e.material, e.n, t, e.l, e.v),
-                        None => model::eval(&e.material, e.n, e.l, e.v),
-                    };
-                }
-                continue;
-            };
-            packet.clear();
-            for e in valid {
-                packet.push(&packet_element(e));
+                group_by_id(&ids[..len], order);
             }
+            None => {
+                let id = hits.material_id.map_or(0, |s| s.get(start));
+                ids[..len].fill(id);
+                for (k, o) in order.iter_mut().enumerate() {
+                    *o = k as u16;
+                }
+            }
+        }
+        for (id, run) in runs(len, |k| ids[usize::from(order[k])]) {
+            let rows = &order[run];
+            let material = usize::try_from(id).ok().and_then(|id| materials.get(id));
+            let kernels = material.and_then(|m| kernel::select_packet(isa, m));
+            let (Some(material), Some(kernels)) = (material, kernels) else {
+                // An id out of range (every element invalid), or the portable path: the
+                // per-call functions, which it equals bit for bit.
+                for &k in rows {
+                    let i = start + usize::from(k);
+                    match element(materials, hits, i, Reads::Light) {
+                        Ok(e) => {
+                            let m = e.substituted();
+                            out[usize::from(k)] = match e.t {
+                                Some(t) => model::eval_tangent(&m, e.n, t, e.l, e.v),
+                                None => model::eval(&m, e.n, e.l, e.v),
+                            };
+                        }
+                        Err(why) => report.add(i, why),
+                    }
+                }
+                continue;
+            };
+            read_packet(&mut packet, material, hits, start, rows);
+            drop_invalid_rows(&mut packet, material, materials, hits, start, &mut report);
             // SAFETY: `active` only chooses instruction sets this CPU supports.
             unsafe { kernels[usize::from(hits.t.is_some())](material, &mut packet) };
             packet.scatter(out);
@@ -332,20 +391,159 @@ pub fn eval_hits(
     report.finish()
 }
 
-/// The packet row of element `k` of a chunk.
+/// Fills `packet` with the elements `start + k` for `k` in `rows` (chunk offsets, which become
+/// the rows' indices), all of `material`, column by column: each stream is read in a loop of its
+/// own, and the material's value fills the column of a stream not given. Nothing is checked.
 #[inline(always)]
-fn packet_element((k, e): (u16, Element)) -> PacketElement {
-    PacketElement {
-        index: k,
-        n: e.n,
-        t: e.t.unwrap_or(Vec3::X),
-        l: e.l,
-        v: e.v,
-        roughness: e.material.roughness,
-        roughness_y: e.material.roughness_along_bitangent(),
-        diffuse: e.material.diffuse,
-        specular: e.material.specular,
+fn read_packet(
+    packet: &mut Packet,
+    material: &Material,
+    hits: &Hits<'_>,
+    start: usize,
+    rows: &[u16],
+) {
+    let len = rows.len();
+    packet.len = len;
+    packet.index[..len].copy_from_slice(rows);
+    read_vectors(&mut packet.n, Some(hits.n), Vec3::Z, start, rows);
+    read_vectors(&mut packet.t, hits.t, Vec3::X, start, rows);
+    read_vectors(&mut packet.l, hits.l, Vec3::Z, start, rows);
+    read_vectors(&mut packet.v, Some(hits.v), Vec3::Z, start, rows);
+    read_scalars(
+        &mut packet.roughness,
+        hits.roughness,
+        material.roughness,
+        start,
+        rows,
+    );
+    let own_y = material.roughness_y;
+    read_scalars(
+        &mut packet.roughness_y,
+        hits.roughness_y,
+        own_y,
+        start,
+        rows,
+    );
+    read_vectors(
+        &mut packet.diffuse,
+        hits.diffuse,
+        material.diffuse,
+        start,
+        rows,
+    );
+    read_vectors(
+        &mut packet.specular,
+        hits.specular,
+        material.specular,
+        start,
+        rows,
+    );
+}
+
+/// Rows `0..rows.len()` of `columns`: the elements `start + k` of `stream` for `k` in `rows`,
+/// or `own` for all when it is not given.
+#[inline(always)]
+fn read_vectors(
+    columns: &mut [Column; 3],
+    stream: Option<Stream<'_, Vec3>>,
+    own: Vec3,
+    start: usize,
+    rows: &[u16],
+) {
+    let [x, y, z] = columns;
+    let (x, y, z) = (
+        &mut x[..rows.len()],
+        &mut y[..rows.len()],
+        &mut z[..rows.len()],
+    );
+    match stream {
+        Some(s) => {
+            let rows = rows.iter().map(|&k| s.get(start + usize::from(k)));
+            for (((x, y), z), w) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()).zip(rows) {
+                (*x, *y, *z) = (w.x, w.y, w.z);
+            }
+        }
+        None => {
+            x.fill(own.x);
+            y.fill(own.y);
+            z.fill(own.z);
+        }
     }
+}
+
+/// [`read_vectors`] of one column.
+#[inline(always)]
+fn read_scalars(
+    column: &mut Column,
+    stream: Option<Stream<'_, f32>>,
+    own: f32,
+    start: usize,
+    rows: &[u16],
+) {
+    let column = &mut column[..rows.len()];
+    match stream {
+        Some(s) => {
+            for (c, &k) in column.iter_mut().zip(rows) {
+                *c = s.get(start + usize::from(k));
+            }
+        }
+        None => column.fill(own),
+    }
+}
+
+/// Checks the rows of a packet of [`read_packet`] (all of `material`) as [`element`] does,
+/// reports the invalid ones
+/// (with [`element`]'s reason) and moves the valid ones together; sets the roughness along the
+/// bitangent of isotropic rows to their roughness, as the kernels take it.
+fn drop_invalid_rows(
+    packet: &mut Packet,
+    material: &Material,
+    materials: &[Material],
+    hits: &Hits<'_>,
+    start: usize,
+    report: &mut Report,
+) {
+    let given_t = hits.t.is_some();
+    let row = |c: &[Column; 3], j| Packet::row(c, j);
+    // Only what was streamed needs a check: the rest is the (valid) material's.
+    let (given_m, given_m_y) = (hits.roughness.is_some(), hits.roughness_y.is_some());
+    let (given_d, given_s) = (hits.diffuse.is_some(), hits.specular.is_some());
+    let mut kept = 0;
+    for j in 0..packet.len.min(CHUNK) {
+        let (n, m, m_y) = (
+            row(&packet.n, j),
+            packet.roughness[j],
+            packet.roughness_y[j],
+        );
+        let anisotropic = is_anisotropic(m, m_y);
+        let valid = is_valid_direction(n)
+            & (!given_t || is_valid_direction(row(&packet.t, j)))
+            & is_valid_direction(row(&packet.l, j))
+            & is_valid_direction(row(&packet.v, j))
+            & (!given_m || is_valid_roughness(m))
+            & (!given_m_y || is_valid_roughness_y(m_y))
+            & (!given_d || is_valid_colour(row(&packet.diffuse, j)))
+            & (!given_s || is_valid_colour(row(&packet.specular, j)))
+            & (!anisotropic || given_t);
+        // The tangent's angle, where there is one.
+        let valid = valid
+            && (!anisotropic || material.distribution != Distribution::BlinnPhong)
+            && (!given_t || Azimuths::is_valid_tangent(n, row(&packet.t, j)));
+        if !valid {
+            // element() has the last word, and names the field at fault.
+            let i = start + usize::from(packet.index[j]);
+            if let Err(why) = element(materials, hits, i, Reads::Light) {
+                report.add(i, why);
+                continue;
+            }
+        }
+        packet.roughness_y[j] = if m_y > 0.0 { m_y } else { m };
+        if kept != j {
+            packet.move_row(j, kept);
+        }
+        kept += 1;
+    }
+    packet.len = kept;
 }
 
 /// `out[i]` = `pdf_tangent` or `pdf` of element `i`, as [`eval_hits`].
@@ -358,8 +556,8 @@ pub fn pdf_hits(
     out: &mut [f32],
 ) -> Result<(), InvalidHits> {
     per_element(materials, hits, Reads::Light, out, 0.0, |e| match e.t {
-        Some(t) => model::pdf_tangent(&e.material, e.n, t, e.l, e.v),
-        None => model::pdf(&e.material, e.n, e.l, e.v),
+        Some(t) => model::pdf_tangent(&e.substituted(), e.n, t, e.l, e.v),
+        None => model::pdf(&e.substituted(), e.n, e.l, e.v),
     })
 }
 
@@ -378,8 +576,8 @@ pub fn sample_hits(
     for (i, o) in out.iter_mut().enumerate() {
         *o = match element(materials, hits, i, Reads::Numbers) {
             Ok(e) => match e.t {
-                Some(t) => model::sample_tangent(&e.material, e.n, t, e.v, e.u),
-                None => model::sample(&e.material, e.n, e.v, e.u),
+                Some(t) => model::sample_tangent(&e.substituted(), e.n, t, e.v, e.u),
+                None => model::sample(&e.substituted(), e.n, e.v, e.u),
             },
             Err(why) => {
                 report.add(i, why);
@@ -420,4 +618,33 @@ fn per_element<T: Copy>(
         };
     }
     report.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{is_valid_roughness, is_valid_roughness_y};
+
+    /// The predicates on the bits are the comparisons they stand for, at every kind of value.
+    #[test]
+    fn bit_predicates_are_the_comparisons() {
+        let values = [
+            0.0,
+            -0.0,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MIN_POSITIVE,
+            0.3,
+            -0.3,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+        ];
+        for m in values {
+            assert_eq!(is_valid_roughness(m), m > 0.0 && m.is_finite(), "{m}");
+            assert_eq!(is_valid_roughness_y(m), m >= 0.0 && m.is_finite(), "{m}");
+        }
+    }
 }

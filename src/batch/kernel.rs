@@ -560,41 +560,62 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
         // A vector whose lanes mostly may reflect (a conservative test of the signs of n·l and
         // n·v in f32, a few operations per element) is evaluated at once; of the others, the
         // lanes that may reflect wait in `kept` and are evaluated gathered, a full vector at a
-        // time, after their vectors were set to zero.
+        // time, after their vectors were set to zero; what waits at the end of the chunk goes
+        // last. One call site of the model: each kernel compiles it once.
         let mut kept_len = 0;
-        for start in (chunk..end).step_by(R::LANES) {
-            let [n, l, v] = directions.load::<R>(start, &mut scratch);
-            let lanes = lane_bits(R::LANES.min(end - start));
-            let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
-            invalid += (!R::bits(valid) & lanes).count_ones() as usize;
-            let mut maybe = R::bits(valid & may_reflect(n, l, v, two_sided)) & lanes;
-            if 4 * maybe.count_ones() >= 3 * lanes.count_ones() {
-                let value = eval_lanes(&material, &params, grey, [n, l, v]);
-                values.store(start, value, &mut scratch);
-                continue;
-            }
-            values.store(start, zero, &mut scratch);
-            while maybe != 0 {
-                kept[kept_len] = (start - chunk + maybe.trailing_zeros() as usize) as u16;
-                kept_len += 1;
-                maybe &= maybe - 1;
-            }
-            if kept_len >= R::LANES {
-                kept_len -= R::LANES;
-                let part = &kept[kept_len..kept_len + R::LANES];
-                let lanes = directions.load_at::<R>(chunk, part, &mut scratch);
-                let value = eval_lanes(&material, &params, grey, lanes);
-                values.store_at(chunk, part, value, &mut scratch);
-            }
-        }
-        if kept_len > 0 {
-            let part = &kept[..kept_len];
-            let lanes = directions.load_at::<R>(chunk, part, &mut scratch);
+        let mut vectors = (chunk..end).step_by(R::LANES);
+        loop {
+            let (lanes, at) = match vectors.next() {
+                Some(start) => {
+                    let [n, l, v] = directions.load::<R>(start, &mut scratch);
+                    let lanes = lane_bits(R::LANES.min(end - start));
+                    let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
+                    invalid += (!R::bits(valid) & lanes).count_ones() as usize;
+                    let mut maybe = R::bits(valid & may_reflect(n, l, v, two_sided)) & lanes;
+                    if 4 * maybe.count_ones() >= 3 * lanes.count_ones() {
+                        ([n, l, v], Place::Vector(start))
+                    } else {
+                        values.store(start, zero, &mut scratch);
+                        while maybe != 0 {
+                            kept[kept_len] =
+                                (start - chunk + maybe.trailing_zeros() as usize) as u16;
+                            kept_len += 1;
+                            maybe &= maybe - 1;
+                        }
+                        if kept_len < R::LANES {
+                            continue;
+                        }
+                        kept_len -= R::LANES;
+                        let part = kept_len..kept_len + R::LANES;
+                        let lanes =
+                            directions.load_at::<R>(chunk, &kept[part.clone()], &mut scratch);
+                        (lanes, Place::Kept(part))
+                    }
+                }
+                None if kept_len > 0 => {
+                    let part = 0..kept_len;
+                    kept_len = 0;
+                    let lanes = directions.load_at::<R>(chunk, &kept[part.clone()], &mut scratch);
+                    (lanes, Place::Kept(part))
+                }
+                None => break,
+            };
             let value = eval_lanes(&material, &params, grey, lanes);
-            values.store_at(chunk, part, value, &mut scratch);
+            match at {
+                Place::Vector(start) => values.store(start, value, &mut scratch),
+                Place::Kept(part) => values.store_at(chunk, &kept[part], value, &mut scratch),
+            }
         }
     }
     invalid
+}
+
+/// Where the values of a vector of lanes go in [`run`].
+enum Place {
+    /// The elements from this index on, one per lane.
+    Vector(usize),
+    /// The elements whose offsets in the chunk are these entries of `kept`.
+    Kept(std::ops::Range<usize>),
 }
 
 /// Elements the kernels take at a time: the lanes that may reflect in vectors where few do wait
@@ -602,45 +623,25 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
 pub(crate) const CHUNK: usize = 256;
 
 /// Structure-of-arrays columns of a packet, padded to a whole number of vectors.
-type Column = [f32; CHUNK];
-
-/// One element of a [`Packet`]: its directions and the parameters it gives.
-#[derive(Clone, Copy, Debug)]
-pub struct PacketElement {
-    /// Where its value goes (see [`Packet::scatter`]).
-    pub index: u16,
-    /// Normal, tangent (any valid one when the packet has none), towards the light, towards
-    /// the viewer.
-    pub n: Vec3,
-    /// See [`PacketElement::n`].
-    pub t: Vec3,
-    /// See [`PacketElement::n`].
-    pub l: Vec3,
-    /// See [`PacketElement::n`].
-    pub v: Vec3,
-    /// `m` along the tangent.
-    pub roughness: f32,
-    /// `m` along the bitangent (`roughness` when isotropic).
-    pub roughness_y: f32,
-    /// Lambertian albedo.
-    pub diffuse: Vec3,
-    /// Specular scale.
-    pub specular: Vec3,
-}
+pub(crate) type Column = [f32; CHUNK];
 
 /// Up to [`CHUNK`] valid elements of one material as columns (a structure of arrays on the
 /// stack), for a [`PacketKernel`], and their values.
+///
+/// The shading points' reader fills it column by column: it sets `len` and the rows `0..len`
+/// of every column.
 pub struct Packet {
-    len: usize,
-    index: [u16; CHUNK],
-    n: [Column; 3],
-    t: [Column; 3],
-    l: [Column; 3],
-    v: [Column; 3],
-    roughness: Column,
-    roughness_y: Column,
-    diffuse: [Column; 3],
-    specular: [Column; 3],
+    pub(crate) len: usize,
+    pub(crate) index: [u16; CHUNK],
+    pub(crate) n: [Column; 3],
+    pub(crate) t: [Column; 3],
+    pub(crate) l: [Column; 3],
+    pub(crate) v: [Column; 3],
+    pub(crate) roughness: Column,
+    /// `m` along the bitangent (never 0: `roughness` when isotropic).
+    pub(crate) roughness_y: Column,
+    pub(crate) diffuse: [Column; 3],
+    pub(crate) specular: [Column; 3],
     value: [Column; 3],
 }
 
@@ -664,29 +665,29 @@ impl Packet {
         }
     }
 
-    /// Empties the packet.
-    pub fn clear(&mut self) {
-        self.len = 0;
+    /// Moves row `from` to row `to`.
+    pub(crate) fn move_row(&mut self, from: usize, to: usize) {
+        self.index[to] = self.index[from];
+        for columns in [
+            &mut self.n,
+            &mut self.t,
+            &mut self.l,
+            &mut self.v,
+            &mut self.diffuse,
+            &mut self.specular,
+        ] {
+            for c in columns {
+                c[to] = c[from];
+            }
+        }
+        self.roughness[to] = self.roughness[from];
+        self.roughness_y[to] = self.roughness_y[from];
     }
 
-    /// Appends an element.
-    ///
-    /// # Panics
-    /// If the packet is full.
-    #[inline]
-    pub fn push(&mut self, e: &PacketElement) {
-        let k = self.len;
-        assert!(k < CHUNK, "packet full");
-        self.index[k] = e.index;
-        set(&mut self.n, k, e.n);
-        set(&mut self.t, k, e.t);
-        set(&mut self.l, k, e.l);
-        set(&mut self.v, k, e.v);
-        self.roughness[k] = e.roughness;
-        self.roughness_y[k] = e.roughness_y;
-        set(&mut self.diffuse, k, e.diffuse);
-        set(&mut self.specular, k, e.specular);
-        self.len += 1;
+    /// Row `k` of three columns.
+    #[inline(always)]
+    pub(crate) fn row(columns: &[Column; 3], k: usize) -> Vec3 {
+        Vec3::new(columns[0][k], columns[1][k], columns[2][k])
     }
 
     /// Writes the value of each element to `out[index]`.
@@ -722,9 +723,9 @@ impl Default for Packet {
     }
 }
 
-/// Row `k` of three columns.
+/// Sets row `k` of three columns.
 #[inline(always)]
-fn set(columns: &mut [Column; 3], k: usize, w: Vec3) {
+pub(crate) fn set(columns: &mut [Column; 3], k: usize, w: Vec3) {
     (columns[0][k], columns[1][k], columns[2][k]) = (w.x, w.y, w.z);
 }
 

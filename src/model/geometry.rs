@@ -39,7 +39,11 @@ pub struct Geometry<R = f32> {
 #[inline(always)]
 #[must_use]
 pub fn is_valid_direction(w: Vec3) -> bool {
-    is_valid_lanes(w.into())
+    // is_valid_lanes on the bits, without branches: finite where the exponent is not all
+    // ones; not zero where a bit other than the sign is set.
+    let [x, y, z] = w.to_array().map(f32::to_bits);
+    let finite = |b: u32| b & 0x7f80_0000 != 0x7f80_0000;
+    finite(x) & finite(y) & finite(z) & ((x | y | z) << 1 != 0)
 }
 
 /// [`is_valid_direction`] of each lane.
@@ -99,7 +103,7 @@ impl<R: Lanes> Geometry<R> {
     }
 
     /// [`Geometry::from_lanes`] and the [`Azimuths`] of the tangent frame of `t` (any vector
-    /// not parallel to `n`; else [`Azimuths::sin2_theta_t`] is 0 and the azimuths meaningless).
+    /// not parallel to `n`, [`Azimuths::is_valid_tangent`]; else the azimuths are meaningless).
     #[inline(always)]
     #[must_use]
     pub fn with_tangent_lanes(
@@ -228,8 +232,6 @@ impl<R: Lanes> Geometry<R> {
 /// azimuth and gets `cos²φ = 1, sin²φ = 0`. One configuration per lane of `R`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Azimuths<R = f32> {
-    /// `sin²` of the angle between `n` and `t`: 0 when they are parallel (no frame).
-    pub sin2_theta_t: R,
     /// `cos²φ_i`.
     pub cos2_phi_i: R,
     /// `sin²φ_i`.
@@ -250,13 +252,14 @@ impl Azimuths {
     pub const MIN_SIN2_THETA_T: f32 = 1e-12;
 
     /// Whether `t` is a valid tangent for the normal `n` (both valid directions): not parallel
-    /// to it.
-    #[inline]
+    /// to it, `sin²θ_t = |n × t|²/(|n|²|t|²) >= MIN_SIN2_THETA_T`. In f64, where the squares
+    /// of f32 vectors neither overflow nor underflow; compared without a division.
+    #[inline(always)]
     #[must_use]
     pub fn is_valid_tangent(n: Vec3, t: Vec3) -> bool {
-        let n = widen(V3::from(n));
-        let n = scale(n, length_squared(n).recip_sqrt());
-        Self::from_wide(n, widen(V3::from(t)), n, n).sin2_theta_t >= Self::MIN_SIN2_THETA_T
+        let (n, t) = (n.as_dvec3(), t.as_dvec3());
+        let bound = f64::from(Self::MIN_SIN2_THETA_T) * n.length_squared() * t.length_squared();
+        n.cross(t).length_squared() >= bound
     }
 }
 
@@ -274,7 +277,6 @@ impl<R: Lanes> Azimuths<R> {
         // The half vector l̂ + v̂, unnormalized.
         let [cos2_phi_m, sin2_phi_m] = azimuth(dot(l, x) + dot(v, x), dot(l, y) + dot(v, y));
         Self {
-            sin2_theta_t: length_squared(y).narrow(),
             cos2_phi_i,
             sin2_phi_i,
             cos2_phi_o,
