@@ -1,7 +1,7 @@
 # cook_torrance — the two commands of the README are `make demo` and `make test`.
 #
 #   make demo      install Embree if missing, build the library and the Embree demo, render
-#                  out/demo.png (1280x720)
+#                  out/demo.png and out/textured.png (1280x720)
 #   make test      every test: Rust value/ABI/bad-input tests, C programs, header drift, lint
 #   make install   PREFIX=/usr/local: shared and static library, header, pkg-config, CMake
 #   make bench     throughput through the C ABI (c_examples/bench.c), JSON in target/bench.json
@@ -26,6 +26,7 @@ SONAME := libcook_torrance.so.$(SOVER)
 STATIC_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl
 
 DEMO_ARGS ?= --width 1280 --height 720 --spp 16 --out out/demo.png
+TEXTURED_ARGS ?= --scene textured --width 1280 --height 720 --spp 16 --out out/textured.png
 
 .PHONY: all build test test-deps lint header install install-files embree demo bench clean
 
@@ -101,7 +102,8 @@ demo: build embree
 	    $(CURDIR)/target/c_examples/embree_demo
 	mkdir -p out
 	target/c_examples/embree_demo $(DEMO_ARGS)
-	@echo "make demo: the picture is out/demo.png"
+	target/c_examples/embree_demo $(TEXTURED_ARGS)
+	@echo "make demo: the pictures are out/demo.png and out/textured.png"
 
 # The fast-math peer is compiled on its own, as its author would; the rest as the examples are.
 bench: build

@@ -253,6 +253,7 @@ fn demo_matches_the_golden_image() {
 struct Sphere {
     preset: String,
     m: f32,
+    m_y: f32,
     form: String,
     x: f32,
     y: f32,
@@ -260,18 +261,33 @@ struct Sphere {
     shadow: Option<[f32; 4]>,
 }
 
-fn layout() -> Vec<Sphere> {
-    let out = c::run_ok(Command::new(demo().unwrap()).args(SMALL).arg("--describe"));
-    out.lines()
+/// The value of `key=value` on a line of `--describe`.
+fn field<'a>(line: &'a str, key: &str) -> Option<&'a str> {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(key).and_then(|w| w.strip_prefix('=')))
+}
+
+/// The lines of `--describe` for the scene of `args`.
+fn describe(args: &[&str]) -> String {
+    c::run_ok(
+        Command::new(demo().unwrap())
+            .args(SMALL)
+            .args(args)
+            .arg("--describe"),
+    )
+}
+
+fn layout(args: &[&str]) -> Vec<Sphere> {
+    describe(args)
+        .lines()
+        .filter(|line| line.starts_with("sphere "))
         .map(|line| {
-            let field = |key: &str| -> Option<&str> {
-                line.split_whitespace()
-                    .find_map(|w| w.strip_prefix(key).and_then(|w| w.strip_prefix('=')))
-            };
+            let field = |key: &str| field(line, key);
             let num = |key: &str| field(key).map(|v| v.parse::<f32>().unwrap());
             Sphere {
                 preset: line.split_whitespace().nth(1).unwrap().to_owned(),
                 m: num("m").unwrap(),
+                m_y: num("m_y").unwrap(),
                 form: field("form").unwrap().to_owned(),
                 x: num("x").unwrap(),
                 y: num("y").unwrap(),
@@ -321,7 +337,7 @@ fn demo_picture_shows_the_physics() {
     // Direct light only (no reflections), linear floats: the lobes as they are.
     let args = [&SMALL[..], &["--spp", "4", "--bounces", "0"]].concat();
     let picture = image::open(render("facts-exr", &args)).unwrap().to_rgb32f();
-    let spheres = layout();
+    let spheres = layout(&[]);
     let find = |preset: &str, m: f32, form: &str| {
         spheres
             .iter()
@@ -400,6 +416,90 @@ fn demo_picture_shows_the_physics() {
         ratios[ratios.len() / 2] < 0.6,
         "shadow / lit ratios {ratios:?}"
     );
+}
+
+/// The spread of a highlight: the standard deviations along x and y of the pixels of the disc
+/// at `s` that reach half its peak luminance.
+fn highlight_spread(picture: &image::Rgb32FImage, s: &Sphere) -> (f32, f32) {
+    let r = 0.95 * s.r;
+    let mut pixels = Vec::new();
+    for py in (s.y - r).floor() as u32..=(s.y + r).ceil() as u32 {
+        for px in (s.x - r).floor() as u32..=(s.x + r).ceil() as u32 {
+            let (dx, dy) = (px as f32 + 0.5 - s.x, py as f32 + 0.5 - s.y);
+            if dx * dx + dy * dy <= r * r {
+                pixels.push((dx, dy, luminance(picture.get_pixel(px, py).0)));
+            }
+        }
+    }
+    let peak = pixels.iter().map(|p| p.2).fold(0.0, f32::max);
+    let bright: Vec<_> = pixels.iter().filter(|p| p.2 >= 0.5 * peak).collect();
+    assert!(bright.len() >= 3, "a highlight on {}", s.preset);
+    let n = bright.len() as f32;
+    let spread = |coord: fn(&&(f32, f32, f32)) -> f32| {
+        let mean = bright.iter().map(coord).sum::<f32>() / n;
+        (bright
+            .iter()
+            .map(|p| (coord(p) - mean).powi(2))
+            .sum::<f32>()
+            / n)
+            .sqrt()
+    };
+    (spread(|p| p.0), spread(|p| p.1))
+}
+
+#[test]
+fn textured_demo_shows_brushed_highlights_and_puddles() {
+    if demo().is_none() {
+        return;
+    }
+    let scene = ["--scene", "textured"];
+    let args = [&SMALL[..], &scene, &["--spp", "4", "--bounces", "0"]].concat();
+    let picture = image::open(render("textured-exr", &args))
+        .unwrap()
+        .to_rgb32f();
+    let spheres = layout(&scene);
+    let find = |name: &str| spheres.iter().find(|s| s.preset == name).expect(name);
+
+    // The tangent runs along the circles of latitude, horizontal in the picture where the key
+    // light's highlight is: the highlight stretches along the larger roughness.
+    let along = find("brushed_along");
+    let across = find("brushed_across");
+    assert!(along.m > along.m_y && across.m < across.m_y);
+    let (ax, ay) = highlight_spread(&picture, along);
+    let (cx, cy) = highlight_spread(&picture, across);
+    let (ix, iy) = highlight_spread(&picture, find("isotropic"));
+    eprintln!(
+        "highlight spreads x/y in pixels: along {ax:.1}/{ay:.1}, across {cx:.1}/{cy:.1}, \
+         isotropic {ix:.1}/{iy:.1}"
+    );
+    assert!(ax > 2.0 * ay, "brushed along t: {ax} x {ay}");
+    assert!(cy > 2.0 * cx, "brushed across t: {cx} x {cy}");
+    assert!(
+        ix < 2.0 * iy && iy < 2.0 * ix,
+        "isotropic round: {ix} x {iy}"
+    );
+
+    // The ground's colour comes from its map per hit: a wet patch is darker than dry ground
+    // under the same lights.
+    let describe = describe(&scene);
+    let ground = describe
+        .lines()
+        .find(|l| l.starts_with("ground "))
+        .expect("a wet and a dry ground point");
+    let at = |x: &str, y: &str| {
+        let (x, y) = (field(ground, x).unwrap(), field(ground, y).unwrap());
+        let pixels = disc(&picture, x.parse().unwrap(), y.parse().unwrap(), 1.5);
+        pixels.iter().map(|p| luminance(*p)).sum::<f32>() / pixels.len() as f32
+    };
+    let (wet, dry) = (at("wet_x", "wet_y"), at("dry_x", "dry_y"));
+    assert!(wet < 0.5 * dry, "wet ground {wet}, dry ground {dry}");
+
+    // The path tracer samples the brushed metals through cook_torrance_sample_hits.
+    let out = render(
+        "textured-path-png",
+        &[&SMALL[..], &scene, &["--mode", "path", "--spp", "2"]].concat(),
+    );
+    assert!(image::open(out).is_ok());
 }
 
 #[test]

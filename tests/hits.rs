@@ -9,6 +9,7 @@ use cook_torrance::ffi::*;
 use cook_torrance::model::{self, Distribution, Material};
 use cook_torrance_status as S;
 use glam::Vec3;
+use proptest::prelude::*;
 use std::ffi::c_void;
 use std::mem::size_of;
 use std::ptr::{null, null_mut};
@@ -205,15 +206,12 @@ fn substituted(materials: &[cook_torrance_material], r: &Record, given: Given) -
 }
 
 fn validated(raw: &cook_torrance_material) -> &Material {
-    let mut out = 0;
     assert_eq!(
         unsafe { cook_torrance_material_validate(raw) },
         S::Ok,
         "{}",
         last_error()
     );
-    out += 1;
-    assert_eq!(out, 1);
     // SAFETY: validated; the layouts agree (tests/abi.rs).
     unsafe { &*(raw as *const cook_torrance_material).cast::<Material>() }
 }
@@ -298,30 +296,35 @@ fn every_element_is_the_per_call_result_of_its_substituted_material() {
             let (status, out) = eval_hits(&materials, &record_streams(&records, given), count);
             assert_eq!(status, S::Ok, "{given:?}: {}", last_error());
             for (r, got) in records.iter().zip(&out) {
-                let m = substituted(&materials, r, given);
-                let want = if given.t {
-                    model::eval_tangent(&m, r.n, r.t, r.l, r.v)
-                } else {
-                    model::eval(&m, r.n, r.l, r.v)
-                };
-                let (_, peak) = support::cases::reference_and_peak(
-                    &Material {
-                        roughness_y: 0.0,
-                        ..m
-                    },
-                    r.n,
-                    r.l,
-                    r.v,
-                );
-                for c in 0..3 {
-                    // Within the accuracy bound of each other (the kernels fuse
-                    // multiply–adds), relative to a small fraction of the lobe's scale.
-                    let floor = (1e-6 * peak).max(1e-30) + 1e-6 * f64::from(want[c]).abs();
-                    let e = relative_error(f64::from(got[c]), f64::from(want[c]), floor);
-                    assert!(e < 2e-5, "{given:?} {m:?} {r:?}: {got} vs {want}");
-                }
+                assert_per_call_eval(&substituted(&materials, r, given), r, given.t, *got);
             }
         }
+    }
+}
+
+/// Asserts that `got`, what `eval_hits` gave for record `r`, is the per-call result of its
+/// substituted material `m` (`eval_tangent` when `with_t`).
+fn assert_per_call_eval(m: &Material, r: &Record, with_t: bool, got: Vec3) {
+    let want = if with_t {
+        model::eval_tangent(m, r.n, r.t, r.l, r.v)
+    } else {
+        model::eval(m, r.n, r.l, r.v)
+    };
+    let (_, peak) = support::cases::reference_and_peak(
+        &Material {
+            roughness_y: 0.0,
+            ..*m
+        },
+        r.n,
+        r.l,
+        r.v,
+    );
+    for c in 0..3 {
+        // Within the accuracy bound of each other (the kernels fuse multiply–adds), relative
+        // to a small fraction of the lobe's scale.
+        let floor = (1e-6 * peak).max(1e-30) + 1e-6 * f64::from(want[c]).abs();
+        let e = relative_error(f64::from(got[c]), f64::from(want[c]), floor);
+        assert!(e < 2e-5, "{m:?} {r:?}: {got} vs {want}");
     }
 }
 
@@ -404,25 +407,33 @@ fn pdf_and_sample_are_the_per_call_results() {
         assert_eq!((p, s), (S::Ok, S::Ok), "{}", last_error());
         for ((r, got_pdf), got) in records.iter().zip(&pdf).zip(&samples) {
             let m = substituted(&materials, r, given);
-            let (want_pdf, want) = if given.t {
-                (
-                    model::pdf_tangent(&m, r.n, r.t, r.l, r.v),
-                    model::sample_tangent(&m, r.n, r.t, r.v, r.u),
-                )
-            } else {
-                (
-                    model::pdf(&m, r.n, r.l, r.v),
-                    model::sample(&m, r.n, r.v, r.u),
-                )
-            };
-            assert_eq!(got_pdf.to_bits(), want_pdf.to_bits(), "{given:?} {r:?}");
-            assert_eq!(
-                *got,
-                cook_torrance_sample_result::from(want),
-                "{given:?} {r:?}"
-            );
+            assert_per_call_pdf_and_sample(&m, r, given.t, *got_pdf, got);
         }
     }
+}
+
+/// Asserts that `got_pdf` and `got`, what `pdf_hits` and `sample_hits` gave for record `r`,
+/// are the per-call results of its substituted material `m`, bit for bit.
+fn assert_per_call_pdf_and_sample(
+    m: &Material,
+    r: &Record,
+    with_t: bool,
+    got_pdf: f32,
+    got: &cook_torrance_sample_result,
+) {
+    let (want_pdf, want) = if with_t {
+        (
+            model::pdf_tangent(m, r.n, r.t, r.l, r.v),
+            model::sample_tangent(m, r.n, r.t, r.v, r.u),
+        )
+    } else {
+        (
+            model::pdf(m, r.n, r.l, r.v),
+            model::sample(m, r.n, r.v, r.u),
+        )
+    };
+    assert_eq!(got_pdf.to_bits(), want_pdf.to_bits(), "{m:?} {r:?}");
+    assert_eq!(*got, cook_torrance_sample_result::from(want), "{m:?} {r:?}");
 }
 
 /// A change that makes a record invalid.
@@ -864,4 +875,336 @@ fn abi_two_material_fields_are_validated() {
         (d.roughness_y, d.multiscatter),
         (0.0, COOK_TORRANCE_MULTISCATTER_NONE)
     );
+}
+
+/// Where the property test puts a stream: a field of a shared hit record, an array of its own
+/// with `pad` unused words after each element, or one value for every element (stride 0).
+#[derive(Clone, Copy, Debug)]
+enum Layout {
+    Record,
+    Array { pad: usize },
+    Repeated,
+}
+
+/// The fields of [`Record`] a stream can carry, in the order of `cook_torrance_hits`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Field {
+    N,
+    T,
+    L,
+    V,
+    MaterialId,
+    Roughness,
+    RoughnessY,
+    Diffuse,
+    Specular,
+    U,
+}
+
+const FIELDS: [Field; 10] = [
+    Field::N,
+    Field::T,
+    Field::L,
+    Field::V,
+    Field::MaterialId,
+    Field::Roughness,
+    Field::RoughnessY,
+    Field::Diffuse,
+    Field::Specular,
+    Field::U,
+];
+
+impl Field {
+    /// The offset and size of the field in [`Record`].
+    fn place(self) -> (usize, usize) {
+        use std::mem::offset_of;
+        match self {
+            Field::N => (offset_of!(Record, n), 12),
+            Field::T => (offset_of!(Record, t), 12),
+            Field::L => (offset_of!(Record, l), 12),
+            Field::V => (offset_of!(Record, v), 12),
+            Field::MaterialId => (offset_of!(Record, material_id), 4),
+            Field::Roughness => (offset_of!(Record, roughness), 4),
+            Field::RoughnessY => (offset_of!(Record, roughness_y), 4),
+            Field::Diffuse => (offset_of!(Record, diffuse), 12),
+            Field::Specular => (offset_of!(Record, specular), 12),
+            Field::U => (offset_of!(Record, u), 12),
+        }
+    }
+
+    /// Copies this field of `from` into `to`.
+    fn copy(self, from: &Record, to: &mut Record) {
+        let (offset, size) = self.place();
+        // SAFETY: a field of two distinct records, in bounds.
+        unsafe {
+            let from = (from as *const Record).cast::<u8>().add(offset);
+            let to = (to as *mut Record).cast::<u8>().add(offset);
+            std::ptr::copy_nonoverlapping(from, to, size);
+        }
+    }
+
+    /// The stream of this field in `hits`.
+    fn stream(self, hits: &mut cook_torrance_hits) -> &mut cook_torrance_stream {
+        let h = hits;
+        match self {
+            Field::N => &mut h.n,
+            Field::T => &mut h.t,
+            Field::L => &mut h.l,
+            Field::V => &mut h.v,
+            Field::MaterialId => &mut h.material_id,
+            Field::Roughness => &mut h.roughness,
+            Field::RoughnessY => &mut h.roughness_y,
+            Field::Diffuse => &mut h.diffuse,
+            Field::Specular => &mut h.specular,
+            Field::U => &mut h.u,
+        }
+    }
+}
+
+/// Lays the fields of `records` out as `layouts` says (None: the stream is not given) in
+/// 4-byte-aligned buffers, which the returned streams point into: the fields laid out as
+/// `Record` share one record of their own, one word longer than they need.
+fn lay_out(
+    records: &[Record],
+    layouts: &[Option<Layout>; 10],
+) -> (Vec<Vec<u32>>, cook_torrance_hits) {
+    let count = records.len();
+    let mut record_size = 4;
+    let mut places = [(0usize, 0usize, 0usize); 10]; // (buffer, offset, stride)
+    let mut buffers = vec![Vec::new()];
+    for (k, (field, layout)) in FIELDS.iter().zip(layouts).enumerate() {
+        let size = field.place().1;
+        places[k] = match layout {
+            None => continue,
+            Some(Layout::Record) => {
+                record_size += size;
+                (0, record_size - size, 0)
+            }
+            Some(Layout::Array { pad }) => {
+                buffers.push(vec![0u32; (count.max(1) * (size / 4 + pad)).max(1)]);
+                (buffers.len() - 1, 0, size + 4 * pad)
+            }
+            Some(Layout::Repeated) => {
+                buffers.push(vec![0u32; size / 4]);
+                (buffers.len() - 1, 0, 0)
+            }
+        };
+    }
+    buffers[0] = vec![0u32; count.max(1) * record_size / 4];
+    for (place, layout) in places.iter_mut().zip(layouts) {
+        if let Some(Layout::Record) = layout {
+            place.2 = record_size;
+        }
+    }
+    let mut hits = cook_torrance_hits {
+        n: NOT_GIVEN,
+        t: NOT_GIVEN,
+        l: NOT_GIVEN,
+        v: NOT_GIVEN,
+        material_id: NOT_GIVEN,
+        roughness: NOT_GIVEN,
+        roughness_y: NOT_GIVEN,
+        diffuse: NOT_GIVEN,
+        specular: NOT_GIVEN,
+        u: NOT_GIVEN,
+    };
+    for (k, (field, layout)) in FIELDS.iter().zip(layouts).enumerate() {
+        if layout.is_none() {
+            continue;
+        }
+        let (buffer, offset, stride) = places[k];
+        let (from, size) = field.place();
+        let base = buffers[buffer].as_mut_ptr().cast::<u8>();
+        let written = if stride == 0 { count.min(1) } else { count };
+        for (i, r) in records.iter().take(written).enumerate() {
+            // SAFETY: the buffer holds `written` elements of `stride` bytes from `offset`.
+            unsafe {
+                let src = (r as *const Record).cast::<u8>().add(from);
+                std::ptr::copy_nonoverlapping(src, base.add(offset + i * stride), size);
+            }
+        }
+        // SAFETY: in bounds of the buffer (offset < its length).
+        *field.stream(&mut hits) = stream(unsafe { base.add(offset) }, stride);
+    }
+    (buffers, hits)
+}
+
+/// An element error the property test may plant.
+#[derive(Clone, Copy, Debug)]
+enum Planted {
+    ZeroNormal,
+    NanView,
+    IdOutOfRange,
+    NegativeRoughness,
+}
+
+fn layout_strategy() -> impl Strategy<Value = Layout> {
+    prop_oneof![
+        Just(Layout::Record),
+        (0usize..3).prop_map(|pad| Layout::Array { pad }),
+        Just(Layout::Repeated),
+    ]
+}
+
+fn planted_strategy() -> impl Strategy<Value = Planted> {
+    prop_oneof![
+        Just(Planted::ZeroNormal),
+        Just(Planted::NanView),
+        Just(Planted::IdOutOfRange),
+        Just(Planted::NegativeRoughness),
+    ]
+}
+
+/// Runs the three `_hits` functions on random records laid out as `layouts` and checks every
+/// element against the per-call functions, and every element error.
+fn check_random_streams(
+    seed: u64,
+    count: usize,
+    layouts: [Option<Layout>; 10],
+    spoil: Option<(Planted, usize)>,
+) {
+    let mut rng = Rng::new(seed);
+    let mut materials = materials(&mut rng);
+    let mut records = records(&mut rng, &materials, count);
+    let given = |f: Field| layouts[f as usize].is_some();
+    if !given(Field::T) {
+        isotropic(&mut materials, &mut records);
+    }
+    // What each element sees: repeated values, material 0 without ids, each material's own
+    // field where its stream is not given.
+    for field in FIELDS {
+        if matches!(layouts[field as usize], Some(Layout::Repeated)) && count > 0 {
+            let first = records[0];
+            records.iter_mut().for_each(|r| field.copy(&first, r));
+        }
+    }
+    for r in &mut records {
+        if !given(Field::MaterialId) {
+            r.material_id = 0;
+        }
+        let m = validated(&materials[r.material_id as usize]);
+        if !given(Field::Roughness) {
+            r.roughness = m.roughness;
+        }
+        if !given(Field::RoughnessY) {
+            r.roughness_y = m.roughness_y;
+        }
+        if !given(Field::Diffuse) {
+            r.diffuse = m.diffuse;
+        }
+        if !given(Field::Specular) {
+            r.specular = m.specular;
+        }
+    }
+    // The planted error, where its stream is given (on a repeated stream it spoils everyone).
+    let mut spoiled = vec![false; count];
+    if let Some((kind, at)) = spoil.filter(|_| count > 0) {
+        let at = at % count;
+        let field = match kind {
+            Planted::ZeroNormal => Field::N,
+            Planted::NanView => Field::V,
+            Planted::IdOutOfRange => Field::MaterialId,
+            Planted::NegativeRoughness => Field::Roughness,
+        };
+        if given(field) {
+            let repeated = matches!(layouts[field as usize], Some(Layout::Repeated));
+            for (i, r) in records.iter_mut().enumerate() {
+                if i == at || repeated {
+                    match kind {
+                        Planted::ZeroNormal => r.n = Vec3::ZERO,
+                        Planted::NanView => r.v.y = f32::NAN,
+                        Planted::IdOutOfRange => r.material_id = materials.len() as u32,
+                        Planted::NegativeRoughness => r.roughness = -1.0,
+                    }
+                    spoiled[i] = true;
+                }
+            }
+        }
+    }
+    // Blinn–Phong with a streamed roughness_y of another element is an element error too.
+    let substituted: Vec<Option<Material>> = records
+        .iter()
+        .zip(&spoiled)
+        .map(|(r, &bad)| {
+            let all = Given {
+                t: true,
+                ids: true,
+                params: true,
+            };
+            let m = (!bad).then(|| substituted(&materials, r, all))?;
+            let anisotropic = m.roughness_y > 0.0 && m.roughness_y != m.roughness;
+            (!(m.distribution == Distribution::BlinnPhong && anisotropic)).then_some(m)
+        })
+        .collect();
+    let first_bad = substituted.iter().position(Option::is_none);
+
+    let (_buffers, hits) = lay_out(&records, &layouts);
+    let check = |status: S, name: &str| match first_bad {
+        None => assert_eq!(status, S::Ok, "{name}: {}", last_error()),
+        Some(i) => expect(
+            status,
+            S::InvalidArgument,
+            &format!("cook_torrance_{name}_hits"),
+            &[&format!("[{i}]")],
+        ),
+    };
+    let (status, out) = eval_hits(&materials, &hits, count);
+    check(status, "eval");
+    let (m, k) = (materials.as_ptr(), materials.len());
+    let mut pdf = vec![-1.0f32; count];
+    check(
+        unsafe { cook_torrance_pdf_hits(m, k, &hits, pdf.as_mut_ptr(), count) },
+        "pdf",
+    );
+    let mut samples = vec![cook_torrance_sample_result::default(); count];
+    check(
+        unsafe { cook_torrance_sample_hits(m, k, &hits, samples.as_mut_ptr(), count) },
+        "sample",
+    );
+    for (i, m) in substituted.iter().enumerate() {
+        match m {
+            Some(m) => {
+                assert_per_call_eval(m, &records[i], given(Field::T), out[i]);
+                assert_per_call_pdf_and_sample(
+                    m,
+                    &records[i],
+                    given(Field::T),
+                    pdf[i],
+                    &samples[i],
+                );
+            }
+            None => {
+                assert_eq!(out[i], Vec3::ZERO, "element {i}");
+                assert_eq!(pdf[i], 0.0, "element {i}");
+                assert_eq!(
+                    (samples[i].weight, samples[i].pdf),
+                    (cook_torrance_rgb::default(), 0.0)
+                );
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Random streams: every layout of every field (record fields, padded arrays, stride 0),
+    /// optional streams given or not, random ids and counts across chunk boundaries, and now
+    /// and then an element error.
+    #[test]
+    fn random_streams_strides_and_ids(
+        seed in any::<u64>(),
+        count in prop_oneof![0usize..40, 240usize..600],
+        required in proptest::array::uniform4(layout_strategy()),
+        optional in proptest::array::uniform6(proptest::option::of(layout_strategy())),
+        spoil in proptest::option::weighted(0.3, (planted_strategy(), any::<usize>())),
+    ) {
+        let [n, l, v, u] = required;
+        let [t, material_id, roughness, roughness_y, diffuse, specular] = optional;
+        let layouts = [
+            Some(n), t, Some(l), Some(v), material_id, roughness, roughness_y, diffuse,
+            specular, Some(u),
+        ];
+        check_random_streams(seed, count, layouts, spoil);
+    }
 }

@@ -22,7 +22,7 @@ typedef struct {
     int width, height, spp, threads, bounces;
     float exposure;
     const char *out;
-    const char *scene; /* "spheres", "furnace" or a path to an .obj file */
+    const char *scene; /* "spheres", "textured", "furnace" or a path to an .obj file */
     int path;          /* --mode path: a path tracer with importance sampling */
     int describe;      /* print the scene layout in pixels and exit */
 } options;
@@ -31,7 +31,8 @@ typedef struct {
  * --help prints usage and exits. */
 int parse_options(int argc, char **argv, options *o);
 
-/* ---- scene.c: Embree geometry plus, per primitive, an index into a material table. */
+/* ---- scene.c: Embree geometry plus, per hit, a shading point: a material of the table and
+ * the parameters its textures give it. */
 
 /* The sphere grid: a column per preset, a row per roughness. Row TOG_ROW, in front and set
  * apart, is the TOG 1982 row; the others go back from m = 0.05. */
@@ -41,6 +42,16 @@ extern const float row_roughness[ROWS];
 
 typedef struct { vec3 position; rgb intensity; } light;
 
+/* What a hit hands cook_torrance: its frame and its own parameters. The hits API reads these
+ * records in place: each stream of a cook_torrance_hits points at one field of the first
+ * record, with stride sizeof(shading_point) (see hits_of in render.c). */
+typedef struct {
+    vec3 n, t, l, v;             /* normal, tangent, towards the light, towards the viewer */
+    uint32_t material;           /* index into scene.materials */
+    float roughness, roughness_y; /* the material's, or its textures' at the hit */
+    rgb diffuse;
+} shading_point;
+
 typedef struct {
     RTCDevice device;
     RTCScene scene;
@@ -48,8 +59,10 @@ typedef struct {
     unsigned ground_geom, spheres_geom, mesh_geom;
     cook_torrance_material materials[MAX_MATERIALS];
     unsigned material_count;
-    unsigned ground_dark, ground_light, mesh_material;
-    float *sphere_data;        /* x, y, z, radius per sphere */
+    unsigned ground_material, mesh_material;
+    int ground_map;            /* the ground's roughness and colour follow a procedural map */
+    float *sphere_data;        /* x, y, z, radius per sphere; sphere k has material k */
+    const char *sphere_names[MAX_MATERIALS];
     unsigned sphere_count;
     const float *mesh_normals; /* 3 floats per corner, for smooth shading */
     light lights[LIGHTS];
@@ -69,8 +82,13 @@ void release_scene(scene *s);
  * furnace's uniform white. */
 rgb sky(const scene *s, vec3 d);
 
-/* The material of a hit: per sphere, per mesh, or the ground's checker. */
-uint32_t material_of(const scene *s, unsigned geom, unsigned prim, vec3 p);
+/* The textured ground's puddle map: 1 where ground point p is wet, 0 where it is dry. */
+float wetness(vec3 p);
+
+/* The shading point of a hit at p with normal n on primitive `prim` of geometry `geom`: its
+ * material, the tangent of its parametrization and its textured parameters (n and v are left
+ * to the caller). */
+void surface_at(const scene *s, unsigned geom, unsigned prim, vec3 p, vec3 n, shading_point *out);
 
 /* ---- camera.c */
 
@@ -106,19 +124,26 @@ typedef struct {
     vec3 origin[TILE_PIXELS], dir[TILE_PIXELS];
     rgb throughput[TILE_PIXELS], radiance[TILE_PIXELS];
     int alive[TILE_PIXELS];
-    vec3 hit_p[TILE_PIXELS], hit_n[TILE_PIXELS], hit_v[TILE_PIXELS];
-    uint32_t hit_material[TILE_PIXELS];
-    /* The batch handed to cook_torrance for one light: the lit hits only. */
-    vec3 batch_n[TILE_PIXELS], batch_l[TILE_PIXELS], batch_v[TILE_PIXELS];
-    uint32_t batch_ids[TILE_PIXELS], batch_slot[TILE_PIXELS];
+    vec3 hit_p[TILE_PIXELS];
+    shading_point hit[TILE_PIXELS];
+    /* The shading points handed to cook_torrance in one call (the lit hits of one light, say),
+     * the pixel each came from, and what came back. */
+    shading_point batch[TILE_PIXELS];
+    uint32_t batch_slot[TILE_PIXELS];
     rgb batch_out[TILE_PIXELS], batch_scale[TILE_PIXELS];
     /* Path tracing: the MIS weight a ray that escapes to the sky gets, the density with which
-     * the sky sampler would have chosen its direction, and the sampling batch. */
+     * the sky sampler would have chosen its direction, the random numbers of BRDF sampling, the
+     * BRDF's densities and samples. */
     float miss_weight[TILE_PIXELS], sky_pdf[TILE_PIXELS], batch_u[3 * TILE_PIXELS];
+    float batch_pdf[TILE_PIXELS];
     cook_torrance_sample_result batch_samples[TILE_PIXELS];
     unsigned long long primary_rays, shadow_rays, bounce_rays, evaluations;
     double embree_seconds, shading_seconds;
 } tile_state;
+
+/* The streams of the records at `points`: every field of shading_point, and
+ * `u` (3 floats per point) when not NULL. */
+cook_torrance_hits hits_of(const shading_point *points, const float *u);
 
 /* Renders the picture into job->image with o->threads threads; 0 on failure. */
 int render(render_job *job);

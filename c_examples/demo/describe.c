@@ -27,7 +27,7 @@ static int sees_light(const scene *s, vec3 p, int k) {
 /* The irradiance at ground point p from every light, or (`visible_only`) from those it sees. */
 static float irradiance(const scene *s, vec3 p, int visible_only) {
     float e = 0.0f;
-    for (int k = 0; k < LIGHTS; ++k) {
+    for (int k = 0; k < (int)s->light_count; ++k) {
         vec3 d = sub(s->lights[k].position, p);
         float dist2 = dot(d, d);
         rgb i = s->lights[k].intensity;
@@ -39,7 +39,7 @@ static float irradiance(const scene *s, vec3 p, int visible_only) {
 /* How many lights ground point p sees. */
 static int lights_seen(const scene *s, vec3 p) {
     int seen = 0;
-    for (int k = 0; k < LIGHTS; ++k) seen += sees_light(s, p, k);
+    for (int k = 0; k < (int)s->light_count; ++k) seen += sees_light(s, p, k);
     return seen;
 }
 
@@ -52,9 +52,31 @@ static int ground_patch(const scene *s, const camera *c, const options *o, vec3 
     for (int i = 0; i < 5; ++i) {
         vec3 q = add(p, v3(around[i][0], 0.0f, around[i][1]));
         if (!ground_visible(s, c, o, q, &px, &py)) return 0;
-        if (k >= 0 ? sees_light(s, q, k) : lights_seen(s, q) < LIGHTS) return 0;
+        if (k >= 0 ? sees_light(s, q, k) : lights_seen(s, q) < (int)s->light_count) return 0;
     }
     return 1;
+}
+
+/* The textured ground: a wet point that the camera sees and every light reaches, the first
+ * along rows of ground points from the front, and the nearest such dry point. */
+static void describe_puddles(const scene *s, const options *o, const camera *c) {
+    vec3 wet = v3(0.0f, -1.0f, 0.0f), dry = wet;
+    float best = INFINITY, wx, wy, dx, dy;
+    for (int pass = 0; pass < 2; ++pass) {
+        for (float z = -1.5f; z < 6.0f; z += 0.05f) {
+            for (float x = -4.0f; x < 4.0f; x += 0.05f) {
+                vec3 p = v3(x, 0.0f, z), d = sub(p, wet);
+                float w = wetness(p);
+                if (pass == 0 ? wet.y == 0.0f || w < 1.0f : w > 0.0f || dot(d, d) >= best) continue;
+                if (!ground_patch(s, c, o, p, -1)) continue;
+                if (pass == 0) wet = p; else { dry = p; best = dot(d, d); }
+            }
+        }
+    }
+    if (dry.y < 0.0f) return;
+    project(c, o, wet, &wx, &wy);
+    project(c, o, dry, &dx, &dy);
+    printf("ground wet_x=%.1f wet_y=%.1f dry_x=%.1f dry_y=%.1f\n", wx, wy, dx, dy);
 }
 
 void describe(const scene *s, const options *o, const camera *c) {
@@ -66,14 +88,15 @@ void describe(const scene *s, const options *o, const camera *c) {
         float px, py, ex, ey;
         project(c, o, center, &px, &py);
         project(c, o, add(center, scale(c->up, sp[3])), &ex, &ey);
-        printf("sphere %s m=%.2f form=%s x=%.1f y=%.1f r=%.1f", column_presets[k % COLUMNS],
-               m->roughness, k / COLUMNS == TOG_ROW ? "tog1982" : "physical", px, py,
+        printf("sphere %s m=%.2f m_y=%.2f form=%s x=%.1f y=%.1f r=%.1f", s->sphere_names[k],
+               m->roughness, m->roughness_y > 0.0f ? m->roughness_y : m->roughness,
+               m->form == COOK_TORRANCE_FORM_TOG1982 ? "tog1982" : "physical", px, py,
                sqrtf((ex - px) * (ex - px) + (ey - py) * (ey - py)));
         /* For each light, walk from the point of contact away from it over the part of the
          * sphere's shadow that the camera sees, take the middle of that run, and keep it if the
          * lights it misses bring at least 40% of its irradiance; its lit twin must get every
          * light and the same irradiance to within 25%. */
-        for (int k = 0; k < LIGHTS; ++k) {
+        for (int k = 0; k < (int)s->light_count; ++k) {
             vec3 from = s->lights[k].position, contact = v3(center.x, 0.0f, center.z);
             vec3 away = normalize(v3(contact.x - from.x, 0.0f, contact.z - from.z));
             float first = -1.0f, last = -1.0f, gx, gy, lx = 0.0f, ly = 0.0f;
@@ -103,4 +126,5 @@ void describe(const scene *s, const options *o, const camera *c) {
         }
         printf("\n");
     }
+    if (s->ground_map) describe_puddles(s, o, c);
 }

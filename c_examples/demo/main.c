@@ -5,7 +5,9 @@
  * 0.05 to 0.6 going back; the front row, set apart, repeats m = 0.2 in the TOG 1982 form,
  * whose specular term is four times the physical one. Three point lights and an ambient term
  * light it, the lecture's  I = amb + dif + k_s I_s S.  A mesh from an OBJ file can replace the
- * spheres, and `--scene furnace` shows one sphere under a uniform white sky.
+ * spheres; `--scene textured` shows brushed (anisotropic) metals on a ground whose roughness and
+ * colour follow a procedural map of puddles; `--scene furnace` shows one sphere under a uniform
+ * white sky.
  *
  * What it shows, step by step, and where:
  *   1. an Embree device and scene, spheres as RTC_GEOMETRY_TYPE_SPHERE_POINT and triangles
@@ -13,8 +15,10 @@
  *   2. primary rays with stratified anti-aliasing and shadow rays (render.c), and either the
  *      lecture's direct lighting with mirror bounces weighted by the Fresnel term (direct.c) or
  *      a path tracer with importance sampling and MIS (path.c),
- *   3. shading through cook_torrance_eval_batch_indexed and cook_torrance_sample_batch: the
- *      hits of a tile are gathered and shaded in one call per light, not one call per pixel,
+ *   3. shading through cook_torrance_eval_hits, _pdf_hits and _sample_hits: each hit is a
+ *      shading point record (its frame, its material, its textured roughness and colour), and
+ *      the records of a tile are shaded in place, in one call per light, whatever their
+ *      materials (render.c, scene.c's surface_at),
  *   4. threads over tiles, with FTZ/DAZ set per thread as Embree recommends (render.c),
  *   5. the picture written by cook_torrance_image_write (.png, .exr or .hdr), and a summary
  *      of what was traced and how the time was spent.
@@ -70,7 +74,7 @@ int main(int argc, char **argv) {
     }
 
     /* Step 1: the scene, with a mesh when --scene names an OBJ file. */
-    if (strcmp(o.scene, "spheres") && strcmp(o.scene, "furnace")) {
+    if (strcmp(o.scene, "spheres") && strcmp(o.scene, "textured") && strcmp(o.scene, "furnace")) {
         char error[512] = "";
         if (!load_obj(o.scene, &m, error, sizeof error)) {
             fprintf(stderr, DEMO ": %s\n", error);

@@ -1,6 +1,6 @@
 /* render.c — tiles spread over threads; within a tile, passes of one sample per pixel: trace,
- * shade with the point lights in one batched call per light, then continue the paths the way
- * the chosen renderer does (direct.c or path.c). */
+ * shade with the point lights in one cook_torrance_eval_hits call per light, then continue the
+ * paths the way the chosen renderer does (direct.c or path.c). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
@@ -48,16 +48,34 @@ static void trace(render_job *job, tile_state *t, int count) {
         vec3 v = scale(t->dir[i], -1.0f);
         if (dot(n, v) < 0.0f) n = scale(n, -1.0f); /* seen from behind (thin ground, meshes) */
         t->hit_p[i] = p;
-        t->hit_n[i] = n;
-        t->hit_v[i] = v;
-        t->hit_material[i] = material_of(s, rh.hit.geomID, rh.hit.primID, p);
+        surface_at(s, rh.hit.geomID, rh.hit.primID, p, n, &t->hit[i]);
+        t->hit[i].n = n;
+        t->hit[i].v = v;
     }
     t->embree_seconds += now() - t0;
+}
+
+/* One stream per field, all with the records' stride: the renderer's own layout, not copied. */
+cook_torrance_hits hits_of(const shading_point *points, const float *u) {
+    const size_t stride = sizeof *points;
+    cook_torrance_hits h;
+    memset(&h, 0, sizeof h);
+    h.n.data = &points->n;                      h.n.stride = stride;
+    h.t.data = &points->t;                      h.t.stride = stride;
+    h.l.data = &points->l;                      h.l.stride = stride;
+    h.v.data = &points->v;                      h.v.stride = stride;
+    h.material_id.data = &points->material;     h.material_id.stride = stride;
+    h.roughness.data = &points->roughness;      h.roughness.stride = stride;
+    h.roughness_y.data = &points->roughness_y;  h.roughness_y.stride = stride;
+    h.diffuse.data = &points->diffuse;          h.diffuse.stride = stride;
+    h.u.data = u;                               h.u.stride = 3 * sizeof(float);
+    return h;
 }
 
 
 int shade_lights(render_job *job, tile_state *t, int count) {
     const scene *s = job->s;
+    cook_torrance_hits hits = hits_of(t->batch, NULL);
     for (unsigned k = 0; k < s->light_count; ++k) {
         const light *lt = &s->lights[k];
         size_t batch = 0;
@@ -67,21 +85,18 @@ int shade_lights(render_job *job, tile_state *t, int count) {
             vec3 to_light = sub(lt->position, t->hit_p[i]);
             float dist2 = dot(to_light, to_light), dist = sqrtf(dist2);
             vec3 l = scale(to_light, 1.0f / dist);
-            if (dot(l, t->hit_n[i]) <= 0.0f) continue;
+            if (dot(l, t->hit[i].n) <= 0.0f) continue;
             ++t->shadow_rays;
-            if (ray_blocked(s->scene, add(t->hit_p[i], scale(t->hit_n[i], 1e-3f)), l, dist)) continue;
-            t->batch_n[batch] = t->hit_n[i];
-            t->batch_l[batch] = l;
-            t->batch_v[batch] = t->hit_v[i];
-            t->batch_ids[batch] = t->hit_material[i];
+            if (ray_blocked(s->scene, add(t->hit_p[i], scale(t->hit[i].n, 1e-3f)), l, dist)) continue;
+            t->batch[batch] = t->hit[i];
+            t->batch[batch].l = l;
             t->batch_slot[batch] = (uint32_t)i;
             t->batch_scale[batch] = rgb_scale(lt->intensity, 1.0f / dist2);
             ++batch;
         }
         double t1 = now();
         t->embree_seconds += t1 - t0;
-        cook_torrance_status st = cook_torrance_eval_batch_indexed(
-            s->materials, s->material_count, t->batch_ids, t->batch_n, t->batch_l, t->batch_v, t->batch_out, batch);
+        cook_torrance_status st = cook_torrance_eval_hits(s->materials, s->material_count, &hits, t->batch_out, batch);
         t->shading_seconds += now() - t1;
         t->evaluations += batch;
         if (!ok(st)) return 0;

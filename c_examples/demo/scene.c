@@ -1,5 +1,7 @@
-/* scene.c — the three scenes: a grid of spheres on a checkered ground, a mesh from an OBJ file
- * on the same ground, and the white furnace. */
+/* scene.c — the four scenes: a grid of spheres on a checkered ground, a mesh from an OBJ file
+ * on the same ground, brushed metals on a ground of puddles (both textured per hit), and the
+ * white furnace. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -49,6 +51,7 @@ static int build_spheres(scene *s) {
             m->roughness = row_roughness[row];
             if (row == TOG_ROW) m->form = COOK_TORRANCE_FORM_TOG1982;
             if (!strcmp(column_presets[col], "plastic")) m->diffuse = rgb3(0.55f, 0.08f, 0.06f);
+            s->sphere_names[k] = column_presets[col];
             float *c = s->sphere_data + 4 * k;
             c[0] = ((float)col - 0.5f * (COLUMNS - 1)) * 1.05f;
             c[1] = 0.42f;
@@ -81,6 +84,48 @@ static int build_mesh(scene *s, mesh *m) {
     return 1;
 }
 
+/* Sphere k of the textured scene: a preset, its roughness along the tangent and the
+ * bitangent, where it stands. */
+static int add_sphere(scene *s, float *buffer, unsigned k, const char *name, const char *preset_name,
+                      float m_x, float m_y, const float where[4]) {
+    cook_torrance_material *m = &s->materials[k];
+    if (!preset(preset_name, m)) return 0;
+    m->distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+    m->masking = COOK_TORRANCE_MASKING_SMITH;
+    m->roughness = m_x;
+    m->roughness_y = m_y;
+    s->sphere_names[k] = name;
+    memcpy(buffer + 4 * k, where, 4 * sizeof(float));
+    memcpy(s->sphere_data + 4 * k, where, 4 * sizeof(float));
+    return 1;
+}
+
+/* The textured scene: three GGX metal spheres on a ground of puddles. The outer two are
+ * brushed aluminium, their tangent along the circles of latitude (see surface_at): the left
+ * one is rough along them (m = 0.4 along t, 0.05 across), the right one across them; between
+ * them an isotropic gold of m = 0.14, about the geometric mean. One key light and a fill. */
+static int build_textured(scene *s) {
+    static const float where[3][4] = {{-1.9f, 0.8f, 1.2f, 0.8f}, {0.0f, 0.8f, 1.2f, 0.8f}, {1.9f, 0.8f, 1.2f, 0.8f}};
+    s->sphere_count = 3;
+    RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    float *p = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), s->sphere_count);
+    s->sphere_data = malloc(4 * sizeof(float) * s->sphere_count);
+    int built = p && s->sphere_data &&
+                add_sphere(s, p, 0, "brushed_along", "aluminium", 0.4f, 0.05f, where[0]) &&
+                add_sphere(s, p, 1, "isotropic", "gold", 0.14f, 0.0f, where[1]) &&
+                add_sphere(s, p, 2, "brushed_across", "aluminium", 0.05f, 0.4f, where[2]);
+    if (!built) { rtcReleaseGeometry(g); return 0; }
+    s->material_count = s->sphere_count;
+    rtcCommitGeometry(g);
+    s->spheres_geom = rtcAttachGeometry(s->scene, g);
+    rtcReleaseGeometry(g);
+    s->ground_map = 1;
+    s->eye = v3(0.0f, 2.4f, -4.6f);
+    s->look_at = v3(0.0f, 0.55f, 1.2f);
+    s->fov_y = 42.0f;
+    return 1;
+}
+
 /* The white furnace: one sphere of GGX (alpha 0.5, Smith, F = 1, no diffuse term) under a sky
  * of radiance 1 from every direction, no lights. A pixel then shows the material's
  * directional albedo at its view angle: 0.6878 at the centre, where the view is normal. */
@@ -93,6 +138,7 @@ static int build_furnace(scene *s) {
     memcpy(p, sphere, sizeof sphere);
     memcpy(s->sphere_data, sphere, sizeof sphere);
     s->sphere_count = 1;
+    s->sphere_names[0] = "furnace";
     rtcCommitGeometry(g);
     s->spheres_geom = rtcAttachGeometry(s->scene, g);
     rtcReleaseGeometry(g);
@@ -132,7 +178,10 @@ int build_scene(scene *s, const options *o, mesh *m) {
         return 1;
     }
     s->ground_geom = add_ground(s);
-    if (m) {
+    int textured = !strcmp(o->scene, "textured");
+    if (textured) {
+        if (!build_textured(s)) return 0;
+    } else if (m) {
         if (!build_mesh(s, m)) return 0;
         s->eye = v3(0.0f, 2.2f, -4.2f);
         s->look_at = v3(0.0f, 0.9f, 2.0f);
@@ -143,21 +192,24 @@ int build_scene(scene *s, const options *o, mesh *m) {
         s->look_at = v3(0.0f, 0.1f, 2.5f);
         s->fov_y = 50.0f;
     }
-    /* The checkered ground: two grey plastics. */
-    s->ground_dark = s->material_count;
-    s->ground_light = s->material_count + 1;
-    for (unsigned k = 0; k < 2; ++k) {
-        cook_torrance_material *g = &s->materials[s->material_count++];
-        if (!preset("plastic", g)) return 0;
-        g->roughness = 0.35f;
-        g->diffuse = k ? rgb3(0.55f, 0.55f, 0.52f) : rgb3(0.22f, 0.22f, 0.24f);
-        g->specular = rgb3(0.6f, 0.6f, 0.6f);
-    }
+    /* The ground: a grey plastic whose colour (and, in the textured scene, roughness) the
+     * hits take from a procedural map (ground_at). */
+    s->ground_material = s->material_count;
+    cook_torrance_material *ground = &s->materials[s->material_count++];
+    if (!preset("plastic", ground)) return 0;
+    ground->roughness = 0.35f;
+    ground->specular = rgb3(0.6f, 0.6f, 0.6f);
     /* Three point lights (intensity / distance²) and an ambient term. */
     s->lights[0].position = v3(-5.0f, 7.0f, -3.0f); s->lights[0].intensity = rgb3(60.0f, 55.0f, 48.0f);
     s->lights[1].position = v3(6.0f, 4.5f, -1.0f);  s->lights[1].intensity = rgb3(14.0f, 17.0f, 22.0f);
     s->lights[2].position = v3(1.0f, 6.0f, 11.0f);  s->lights[2].intensity = rgb3(40.0f, 40.0f, 40.0f);
     s->light_count = LIGHTS;
+    if (textured) {
+        /* A key light above the camera's left and a dim blue fill from the right. */
+        s->lights[0].position = v3(-3.5f, 6.0f, -3.5f); s->lights[0].intensity = rgb3(70.0f, 66.0f, 60.0f);
+        s->lights[1].position = v3(6.0f, 2.5f, -2.0f);  s->lights[1].intensity = rgb3(6.0f, 8.0f, 11.0f);
+        s->light_count = 2;
+    }
     s->ambient = rgb3(0.04f, 0.045f, 0.055f);
     rtcCommitScene(s->scene);
     return 1;
@@ -176,9 +228,48 @@ rgb sky(const scene *s, vec3 d) {
 }
 
 
-uint32_t material_of(const scene *s, unsigned geom, unsigned prim, vec3 p) {
-    if (geom == s->spheres_geom) return prim;
-    if (geom == s->mesh_geom) return s->mesh_material;
-    return ((int)floorf(p.x) + (int)floorf(p.z)) & 1 ? s->ground_light : s->ground_dark;
+static float smoothstep(float a, float b, float x) {
+    float t = fminf(1.0f, fmaxf(0.0f, (x - a) / (b - a)));
+    return t * t * (3.0f - 2.0f * t);
 }
 
+float wetness(vec3 p) {
+    float waves = sinf(1.1f * p.x + 0.9f * sinf(0.7f * p.z)) + sinf(1.3f * p.z + 0.7f * sinf(1.2f * p.x)) +
+                  0.5f * sinf(0.6f * p.x - 0.8f * p.z);
+    return smoothstep(0.5f, 0.8f, 0.5f + 0.2f * waves);
+}
+
+/* The ground's textures at p. The checker: a dark and a light grey per unit square. The
+ * puddles: where the ground is wet it is smooth (m = 0.03) and dark; elsewhere dry, rough
+ * (m = 0.45) and sandy, with a soft shore between. */
+static void ground_at(const scene *s, vec3 p, shading_point *out) {
+    if (!s->ground_map) {
+        int light = ((int)floorf(p.x) + (int)floorf(p.z)) & 1;
+        out->diffuse = light ? rgb3(0.55f, 0.55f, 0.52f) : rgb3(0.22f, 0.22f, 0.24f);
+        return;
+    }
+    float wet = wetness(p);
+    out->roughness = 0.45f + (0.03f - 0.45f) * wet;
+    out->diffuse = rgb_add(rgb_scale(rgb3(0.50f, 0.44f, 0.34f), 1.0f - wet), rgb_scale(rgb3(0.07f, 0.07f, 0.07f), wet));
+}
+
+void surface_at(const scene *s, unsigned geom, unsigned prim, vec3 p, vec3 n, shading_point *out) {
+    out->material = geom == s->spheres_geom ? prim : geom == s->mesh_geom ? s->mesh_material : s->ground_material;
+    const cook_torrance_material *m = &s->materials[out->material];
+    out->roughness = m->roughness;
+    out->roughness_y = m->roughness_y;
+    out->diffuse = m->diffuse;
+    /* The tangent: along the sphere's circles of latitude about the vertical axis (any
+     * direction at the poles, where they shrink to a point), along x on the ground, and any
+     * direction not parallel to n on a mesh. */
+    out->t = v3(1.0f, 0.0f, 0.0f);
+    if (geom == s->spheres_geom) {
+        const float *c = s->sphere_data + 4 * prim;
+        vec3 around = v3(-(p.z - c[2]), 0.0f, p.x - c[0]);
+        if (dot(around, around) > 1e-8f * c[3] * c[3]) out->t = around;
+    } else if (geom == s->mesh_geom && fabsf(n.x) > 0.9f) {
+        out->t = v3(0.0f, 1.0f, 0.0f);
+    } else if (geom == s->ground_geom) {
+        ground_at(s, p, out);
+    }
+}
