@@ -35,6 +35,29 @@ fn reference_and_peak(m: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> (V, f
     (want, peak)
 }
 
+/// The largest error of a test and where it was.
+#[derive(Default)]
+struct Worst {
+    error: f64,
+    case: String,
+}
+
+impl Worst {
+    /// Keeps `error` if it is the largest yet, with the description of its case.
+    fn add(&mut self, error: f64, case: impl FnOnce() -> String) {
+        if error > self.error {
+            (self.error, self.case) = (error, case());
+        }
+    }
+
+    /// Prints the largest error and asserts it is at most `bound`.
+    #[track_caller]
+    fn assert_within(&self, bound: f64) {
+        eprintln!("largest relative error {:.3e}", self.error);
+        assert!(self.error <= bound, "{:e}: {}", self.error, self.case);
+    }
+}
+
 /// The largest relative error of `eval_tangent` (floored at the peak fraction).
 fn error(m: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> f64 {
     let got = model::eval_tangent(m, n, t, l, v);
@@ -69,7 +92,7 @@ fn anisotropic_material(
 #[test]
 fn values_match_the_reference_on_random_frames() {
     let mut rng = Rng::new(11);
-    let mut worst = (0.0, String::new());
+    let mut worst = Worst::default();
     for combination in anisotropic_combinations() {
         for _ in 0..400 {
             let m = anisotropic_material(&mut rng, combination);
@@ -85,13 +108,10 @@ fn values_match_the_reference_on_random_frames() {
                 as_input(&mut rng, v),
             );
             let e = error(&m, n, t, l, v);
-            if e > worst.0 {
-                worst = (e, format!("{m:?} n {n} t {t} l {l} v {v}"));
-            }
+            worst.add(e, || format!("{m:?} n {n} t {t} l {l} v {v}"));
         }
     }
-    eprintln!("largest relative error {:.3e}", worst.0);
-    assert!(worst.0 <= BOUND, "{:e}: {}", worst.0, worst.1);
+    worst.assert_within(BOUND);
 }
 
 /// Where the bound is hardest to keep: sharp lobes (m down to 1e-3) with aspects up to 100,
@@ -100,7 +120,7 @@ fn values_match_the_reference_on_random_frames() {
 #[test]
 fn values_match_the_reference_near_the_mirror_direction_and_at_grazing_angles() {
     let mut rng = Rng::new(12);
-    let mut worst = (0.0, String::new());
+    let mut worst = Worst::default();
     for combination in anisotropic_combinations() {
         for _ in 0..300 {
             let m_x = rng.log_range(1e-3, 1.0);
@@ -130,13 +150,10 @@ fn values_match_the_reference_near_the_mirror_direction_and_at_grazing_angles() 
             let t = random_tangent(&mut rng, n);
             let f = r::to_f32;
             let e = error(&m, f(n), t, f(l), f(v));
-            if e > worst.0 {
-                worst = (e, format!("{m:?} t {t} l {l:?} v {v:?}"));
-            }
+            worst.add(e, || format!("{m:?} t {t} l {l:?} v {v:?}"));
         }
     }
-    eprintln!("largest relative error {:.3e}", worst.0);
-    assert!(worst.0 <= BOUND, "{:e}: {}", worst.0, worst.1);
+    worst.assert_within(BOUND);
 }
 
 #[test]

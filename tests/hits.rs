@@ -264,6 +264,25 @@ const EVERY_COMBINATION: [Given; 4] = [
     },
 ];
 
+/// Eight random materials and `count` records over them, every element valid for the streams
+/// of `given`: isotropic without `t`, and without ids (every element of `materials[0]`) no
+/// streamed roughness_y on a Blinn–Phong material.
+fn valid_case(
+    rng: &mut Rng,
+    given: Given,
+    count: usize,
+) -> (Vec<cook_torrance_material>, Vec<Record>) {
+    let mut materials = materials(rng);
+    let mut records = records(rng, &materials, count);
+    if !given.t {
+        isotropic(&mut materials, &mut records);
+    }
+    if !given.ids && materials[0].distribution == Distribution::BlinnPhong as u32 {
+        records.iter_mut().for_each(|r| r.roughness_y = 0.0);
+    }
+    (materials, records)
+}
+
 /// Without `t`, the records must be isotropic: drop roughness_y and anisotropic materials.
 fn isotropic(materials: &mut [cook_torrance_material], records: &mut [Record]) {
     for m in materials {
@@ -279,20 +298,7 @@ fn every_element_is_the_per_call_result_of_its_substituted_material() {
     let mut rng = Rng::new(21);
     for given in EVERY_COMBINATION {
         for count in [1, 7, 300, 1000] {
-            let mut materials = materials(&mut rng);
-            let mut records = records(&mut rng, &materials, count);
-            if !given.t {
-                isotropic(&mut materials, &mut records);
-            }
-            if !given.ids && !given.t {
-                materials[0].roughness_y = 0.0;
-            }
-            if !given.ids {
-                // Every element uses materials[0]: keep Blinn–Phong isotropic.
-                if materials[0].distribution == Distribution::BlinnPhong as u32 {
-                    records.iter_mut().for_each(|r| r.roughness_y = 0.0);
-                }
-            }
+            let (materials, records) = valid_case(&mut rng, given, count);
             let (status, out) = eval_hits(&materials, &record_streams(&records, given), count);
             assert_eq!(status, S::Ok, "{given:?}: {}", last_error());
             for (r, got) in records.iter().zip(&out) {
@@ -332,14 +338,7 @@ fn assert_per_call_eval(m: &Material, r: &Record, with_t: bool, got: Vec3) {
 fn records_arrays_and_stride_zero_give_the_same_bits() {
     let mut rng = Rng::new(22);
     for given in EVERY_COMBINATION {
-        let mut materials = materials(&mut rng);
-        let mut records = records(&mut rng, &materials, 700);
-        if !given.t {
-            isotropic(&mut materials, &mut records);
-        }
-        if !given.ids && materials[0].distribution == Distribution::BlinnPhong as u32 {
-            records.iter_mut().for_each(|r| r.roughness_y = 0.0);
-        }
+        let (materials, records) = valid_case(&mut rng, given, 700);
         let arrays = Arrays::of(&records);
         let (s1, aos) = eval_hits(&materials, &record_streams(&records, given), records.len());
         let (s2, soa) = eval_hits(&materials, &arrays.streams(given), records.len());
@@ -375,14 +374,7 @@ fn records_arrays_and_stride_zero_give_the_same_bits() {
 fn pdf_and_sample_are_the_per_call_results() {
     let mut rng = Rng::new(23);
     for given in EVERY_COMBINATION {
-        let mut materials = materials(&mut rng);
-        let mut records = records(&mut rng, &materials, 300);
-        if !given.t {
-            isotropic(&mut materials, &mut records);
-        }
-        if !given.ids && materials[0].distribution == Distribution::BlinnPhong as u32 {
-            records.iter_mut().for_each(|r| r.roughness_y = 0.0);
-        }
+        let (materials, records) = valid_case(&mut rng, given, 300);
         let hits = record_streams(&records, given);
         let mut pdf = vec![-1.0f32; records.len()];
         let mut samples = vec![cook_torrance_sample_result::default(); records.len()];
