@@ -52,11 +52,8 @@ pub unsafe extern "C" fn cook_torrance_sample(
             "cook_torrance_sample_tangent",
         )?;
         let out = try_out!(out);
-        check_directions(&[("n", n), ("v", v)])?;
-        if !model::is_valid_u([u0, u1, u2]) {
-            return Err(Failure::Argument("u0, u1, u2", "must each be in [0, 1]"));
-        }
-        let s = model::sample(m, n.into(), v.into(), [u0, u1, u2]);
+        let u = check_sample_inputs(n, None, v, [u0, u1, u2])?;
+        let s = model::sample(m, n.into(), v.into(), u);
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(s.into()) };
         Ok(())
@@ -120,12 +117,8 @@ pub unsafe extern "C" fn cook_torrance_sample_tangent(
     ffi_boundary!("cook_torrance_sample_tangent", {
         let m = material(try_ref!(m), Place::Single("m"))?;
         let out = try_out!(out);
-        check_directions(&[("n", n), ("v", v)])?;
-        check_tangent(n, t)?;
-        if !model::is_valid_u([u0, u1, u2]) {
-            return Err(Failure::Argument("u0, u1, u2", "must each be in [0, 1]"));
-        }
-        let s = model::sample_tangent(m, n.into(), t.into(), v.into(), [u0, u1, u2]);
+        let u = check_sample_inputs(n, Some(t), v, [u0, u1, u2])?;
+        let s = model::sample_tangent(m, n.into(), t.into(), v.into(), u);
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(s.into()) };
         Ok(())
@@ -207,4 +200,23 @@ pub unsafe extern "C" fn cook_torrance_sample_batch(
         };
         batch::sample_aos(m, n, v, u, out).map_err(Failure::Elements)
     })
+}
+
+/// The checks of the per-call samplers' inputs, in the order of their parameters: `n` and `v`
+/// directions, `t` (where there is one) a tangent of `n`, `u` each in [0, 1]. Returns `u`.
+fn check_sample_inputs(
+    n: cook_torrance_vec3,
+    t: Option<cook_torrance_vec3>,
+    v: cook_torrance_vec3,
+    u: [f32; 3],
+) -> Result<[f32; 3], Failure> {
+    check_directions(&[("n", n), ("v", v)])?;
+    if let Some(t) = t {
+        check_tangent(n, t)?;
+    }
+    if model::is_valid_u(u) {
+        Ok(u)
+    } else {
+        Err(Failure::Argument("u0, u1, u2", "must each be in [0, 1]"))
+    }
 }
