@@ -149,6 +149,33 @@ impl Element<'_> {
             ..*self.material
         }
     }
+
+    /// `eval_tangent` (with `t`) or `eval` (without) of the substituted material.
+    fn eval(&self) -> Vec3 {
+        let m = self.substituted();
+        match self.t {
+            Some(t) => model::eval_tangent(&m, self.n, t, self.l, self.v),
+            None => model::eval(&m, self.n, self.l, self.v),
+        }
+    }
+
+    /// `pdf_tangent` or `pdf` of the substituted material.
+    fn pdf(&self) -> f32 {
+        let m = self.substituted();
+        match self.t {
+            Some(t) => model::pdf_tangent(&m, self.n, t, self.l, self.v),
+            None => model::pdf(&m, self.n, self.l, self.v),
+        }
+    }
+
+    /// `sample_tangent` or `sample` of the substituted material with the numbers `u`.
+    fn sample(&self) -> Sample {
+        let m = self.substituted();
+        match self.t {
+            Some(t) => model::sample_tangent(&m, self.n, t, self.v, self.u),
+            None => model::sample(&m, self.n, self.v, self.u),
+        }
+    }
 }
 
 /// `(field, reason)` of an invalid element.
@@ -369,13 +396,7 @@ pub fn eval_hits(
                 for &k in rows {
                     let i = start + usize::from(k);
                     match element(materials, hits, i, Reads::Light) {
-                        Ok(e) => {
-                            let m = e.substituted();
-                            out[usize::from(k)] = match e.t {
-                                Some(t) => model::eval_tangent(&m, e.n, t, e.l, e.v),
-                                None => model::eval(&m, e.n, e.l, e.v),
-                            };
-                        }
+                        Ok(e) => out[usize::from(k)] = e.eval(),
                         Err(why) => report.add(i, why),
                     }
                 }
@@ -555,10 +576,7 @@ pub fn pdf_hits(
     hits: &Hits<'_>,
     out: &mut [f32],
 ) -> Result<(), InvalidHits> {
-    per_element(materials, hits, Reads::Light, out, 0.0, |e| match e.t {
-        Some(t) => model::pdf_tangent(&e.substituted(), e.n, t, e.l, e.v),
-        None => model::pdf(&e.substituted(), e.n, e.l, e.v),
-    })
+    per_element(materials, hits, Reads::Light, out, |_| 0.0, Element::pdf)
 }
 
 /// `out[i]` = `sample_tangent` or `sample` of element `i` with its numbers `u`, as
@@ -572,40 +590,37 @@ pub fn sample_hits(
     hits: &Hits<'_>,
     out: &mut [Sample],
 ) -> Result<(), InvalidHits> {
-    let mut report = Report::default();
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = match element(materials, hits, i, Reads::Numbers) {
-            Ok(e) => match e.t {
-                Some(t) => model::sample_tangent(&e.substituted(), e.n, t, e.v, e.u),
-                None => model::sample(&e.substituted(), e.n, e.v, e.u),
+    let failed = |i| {
+        let n = hits.n.get(i);
+        Sample {
+            l: if is_valid_direction(n) {
+                n.as_dvec3().normalize().as_vec3()
+            } else {
+                Vec3::Z
             },
-            Err(why) => {
-                report.add(i, why);
-                let n = hits.n.get(i);
-                Sample {
-                    l: if is_valid_direction(n) {
-                        n.as_dvec3().normalize().as_vec3()
-                    } else {
-                        Vec3::Z
-                    },
-                    weight: Vec3::ZERO,
-                    pdf: 0.0,
-                    lobe: Lobe::Diffuse,
-                }
-            }
-        };
-    }
-    report.finish()
+            weight: Vec3::ZERO,
+            pdf: 0.0,
+            lobe: Lobe::Diffuse,
+        }
+    };
+    per_element(
+        materials,
+        hits,
+        Reads::Numbers,
+        out,
+        failed,
+        Element::sample,
+    )
 }
 
-/// `out[i] = value(element i)`, or `invalid` for an invalid element.
-fn per_element<T: Copy>(
-    materials: &[Material],
+/// `out[i] = value(element i)`, or `invalid(i)` for an invalid element.
+fn per_element<'m, T>(
+    materials: &'m [Material],
     hits: &Hits<'_>,
     reads: Reads,
     out: &mut [T],
-    invalid: T,
-    value: impl Fn(&Element) -> T,
+    invalid: impl Fn(usize) -> T,
+    value: impl Fn(&Element<'m>) -> T,
 ) -> Result<(), InvalidHits> {
     let mut report = Report::default();
     for (i, o) in out.iter_mut().enumerate() {
@@ -613,7 +628,7 @@ fn per_element<T: Copy>(
             Ok(e) => value(&e),
             Err(why) => {
                 report.add(i, why);
-                invalid
+                invalid(i)
             }
         };
     }
