@@ -527,6 +527,79 @@ fn element_errors_zero_their_element_only_and_name_the_field() {
     );
 }
 
+/// The kernels check the rows they evaluate: a tangent within a hair of the 1e-6 rad limit is
+/// rejected by `eval_hits` exactly when `cook_torrance_eval_tangent` rejects it, and the others
+/// are its values.
+#[test]
+fn tangents_at_the_parallel_limit_are_judged_as_per_call() {
+    let mut rng = Rng::new(27);
+    use support::reference::{add, dot, normalize, scale};
+    let material = Material::preset("gold").expect("gold");
+    let raw: [cook_torrance_material; 1] = [(&material).into()];
+    let count = 700;
+    let mut records = records(&mut rng, &raw, count);
+    for (k, r) in records.iter_mut().enumerate() {
+        // n rotated by θ about an axis perpendicular to it, θ across 1e-6 rad (f64, rounded).
+        let n = rng.unit_vector();
+        let axis = loop {
+            let a = rng.unit_vector();
+            let a = add(a, scale(n, -dot(a, n)));
+            if dot(a, a) > 1e-3 {
+                break normalize(a);
+            }
+        };
+        let theta = 1e-6 * (0.95 + 0.1 * k as f64 / count as f64);
+        let t = add(scale(n, theta.cos()), scale(axis, theta.sin()));
+        let (l, v) = (direction_above(&mut rng, n), direction_above(&mut rng, n));
+        r.n = as_input(&mut rng, n);
+        r.t = as_input(&mut rng, t);
+        r.l = as_input(&mut rng, l);
+        r.v = as_input(&mut rng, v);
+        r.roughness_y = 0.0;
+    }
+    let given = Given {
+        t: true,
+        ids: false,
+        params: false,
+    };
+    let (status, out) = eval_hits(&raw, &record_streams(&records, given), count);
+    let mut rejected = Vec::new();
+    for (i, r) in records.iter().enumerate() {
+        let mut want = cook_torrance_rgb::default();
+        let call = unsafe {
+            cook_torrance_eval_tangent(
+                &raw[0],
+                r.n.into(),
+                r.t.into(),
+                r.l.into(),
+                r.v.into(),
+                &mut want,
+            )
+        };
+        if call == S::Ok {
+            assert_per_call_eval(&material, r, true, out[i]);
+        } else {
+            assert_eq!(out[i], Vec3::ZERO, "element {i}");
+            rejected.push(i);
+        }
+    }
+    assert!(
+        rejected.len() > count / 4 && rejected.len() < 3 * count / 4,
+        "the cases straddle the limit: {} rejected",
+        rejected.len()
+    );
+    let words = [
+        format!("hits->t[{}]", rejected[0]),
+        format!("{} invalid elements", rejected.len()),
+    ];
+    expect(
+        status,
+        S::InvalidArgument,
+        "cook_torrance_eval_hits",
+        &words.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+}
+
 #[test]
 fn call_errors_write_nothing() {
     let mut rng = Rng::new(25);

@@ -3,14 +3,17 @@
 //! given, its own roughness, roughness along the bitangent, diffuse and specular colours and
 //! tangent.
 //!
-//! Evaluation reads `CHUNK` elements at a time: each element is read and checked once, its
-//! material substituted, and the valid ones are grouped by material into a [`Packet`] (a
-//! structure of arrays on the stack) that the vectorized kernel of that material evaluates
-//! ([`super::kernel::select_packet`]); the values are scattered back. The density and the
-//! sampler are computed element by element. Nothing allocates.
+//! Evaluation groups the elements of a window by material id, and reads each material's run,
+//! a stream at a time, into a [`Packet`] (a structure of arrays on the stack) that the
+//! vectorized kernel of that material checks and evaluates ([`super::kernel::select_packet`]);
+//! the values are scattered back, and the rows the kernel rejected are read once more, as one
+//! element, for the report's reason. The density and the sampler are computed element by
+//! element. Nothing allocates.
 
 use super::kernel::{self, CHUNK, Column, Packet};
 use super::{group_by_id, runs};
+use crate::lanes::{Lanes, V3};
+use crate::model::geometry::is_valid_lanes;
 use crate::model::{self, Azimuths, Distribution, Lobe, Material, Sample, is_valid_direction};
 use glam::Vec3;
 use std::fmt;
@@ -53,6 +56,30 @@ impl<'a, T: Copy> Stream<'a, T> {
         // SAFETY: `new`'s contract, for an index below the count (`i · stride` was checked by
         // the caller of `new` not to overflow, as the address of the last element).
         unsafe { self.data.add(i * self.stride).cast::<T>().read() }
+    }
+
+    /// Calls `put(j, element start + rows[j])` for each `j`, in order. `in_order` says that
+    /// `rows` is consecutive (`k, k + 1, …`): the elements are then read one stride after the
+    /// other.
+    ///
+    /// # Panics
+    /// If an element is not below the count.
+    #[inline(always)]
+    fn read_rows(&self, start: usize, rows: &[u16], in_order: bool, mut put: impl FnMut(usize, T)) {
+        if in_order {
+            let first = start + rows.first().map_or(0, |&k| usize::from(k));
+            assert!(first + rows.len() <= self.count, "stream rows out of range");
+            let mut at = self.data.wrapping_add(first * self.stride);
+            for j in 0..rows.len() {
+                // SAFETY: `new`'s contract, for the elements `first + j` below the count.
+                put(j, unsafe { at.cast::<T>().read() });
+                at = at.wrapping_add(self.stride);
+            }
+        } else {
+            for (j, &k) in rows.iter().enumerate() {
+                put(j, self.get(start + usize::from(k)));
+            }
+        }
     }
 
     /// Whether every element is element 0 (stride 0).
@@ -262,31 +289,73 @@ fn element<'m>(
     })
 }
 
-/// Whether a streamed roughness is valid: `> 0` and finite (on the bits, branch-free: the
-/// positive finite numbers are the bit patterns `1 ..= 0x7f7f_ffff`).
+/// Whether a streamed roughness is valid: `> 0` and finite.
 #[inline(always)]
-fn is_valid_roughness(m: f32) -> bool {
-    m.to_bits().wrapping_sub(1) < 0x7f7f_ffff
+fn is_valid_roughness<R: Lanes>(m: R) -> R::Mask {
+    m.gt(R::splat(0.0)) & m.lt(R::splat(f32::INFINITY))
 }
 
 /// Whether a streamed roughness along the bitangent is valid: `>= 0` and finite (0 is
 /// isotropic; −0 too).
 #[inline(always)]
-fn is_valid_roughness_y(m: f32) -> bool {
-    let b = m.to_bits();
-    (b < 0x7f80_0000) | (b == 0x8000_0000)
+fn is_valid_roughness_y<R: Lanes>(m: R) -> R::Mask {
+    m.ge(R::splat(0.0)) & m.lt(R::splat(f32::INFINITY))
 }
 
 /// Whether an element of these roughnesses is anisotropic (as `Material::is_anisotropic`).
 #[inline(always)]
-fn is_anisotropic(roughness: f32, roughness_y: f32) -> bool {
-    roughness_y > 0.0 && roughness_y != roughness
+fn is_anisotropic<R: Lanes>(roughness: R, roughness_y: R) -> R::Mask {
+    roughness_y.gt(R::splat(0.0)) & !roughness_y.eq(roughness)
 }
 
 /// Whether a streamed colour is valid: every channel `>= 0` and finite.
 #[inline(always)]
-fn is_valid_colour(c: Vec3) -> bool {
+fn is_valid_colour<R: Lanes>(c: V3<R>) -> R::Mask {
     is_valid_roughness_y(c.x) & is_valid_roughness_y(c.y) & is_valid_roughness_y(c.z)
+}
+
+/// Rows of one material, one per lane, as a packet kernel loads them: the streamed values, or
+/// the material's where a stream is not given.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Rows<R> {
+    /// Normals.
+    pub n: V3<R>,
+    /// Tangents, for the kernels of a call with a tangent stream.
+    pub t: Option<V3<R>>,
+    /// Directions towards the light.
+    pub l: V3<R>,
+    /// Directions towards the viewer.
+    pub v: V3<R>,
+    /// Roughness.
+    pub roughness: R,
+    /// Roughness along the bitangent (0: isotropic).
+    pub roughness_y: R,
+    /// Diffuse colour.
+    pub diffuse: V3<R>,
+    /// Specular colour.
+    pub specular: V3<R>,
+}
+
+/// The lanes of `rows` (of `material`) that [`element`] accepts: the same checks, one per lane,
+/// so that the kernels check the rows they evaluate. A value that is the (valid) material's
+/// passes.
+#[inline(always)]
+pub(super) fn accepted<R: Lanes>(material: &Material, rows: &Rows<R>) -> R::Mask {
+    let anisotropic = is_anisotropic(rows.roughness, rows.roughness_y);
+    let mut accepted = is_valid_lanes(rows.n)
+        & is_valid_lanes(rows.l)
+        & is_valid_lanes(rows.v)
+        & is_valid_roughness(rows.roughness)
+        & is_valid_roughness_y(rows.roughness_y)
+        & is_valid_colour(rows.diffuse)
+        & is_valid_colour(rows.specular);
+    if rows.t.is_none() || material.distribution == Distribution::BlinnPhong {
+        accepted = accepted & !anisotropic;
+    }
+    if let Some(t) = rows.t {
+        accepted = accepted & is_valid_lanes(t) & Azimuths::is_valid_tangent_lanes(rows.n, t);
+    }
+    accepted
 }
 
 /// `w`, checked as a direction.
@@ -309,7 +378,7 @@ fn colour(
 ) -> Result<Vec3, Invalid> {
     match stream {
         Some(s) => Some(s.get(i))
-            .filter(|&c| is_valid_colour(c))
+            .filter(|&c| is_valid_colour(V3::from(c)))
             .ok_or((field, "has a channel that is negative or not finite")),
         None => Ok(own),
     }
@@ -344,13 +413,17 @@ impl Report {
     }
 }
 
+/// Elements grouped by material id at a time: several packets, so that a material's run of a
+/// mixed call fills whole vectors but for its last one.
+const WINDOW: usize = 4 * CHUNK;
+
 /// `out[i]` = `eval_tangent` (with `t`) or `eval` (without) of the material of element `i`
 /// with its streamed fields substituted. Every material must be valid, `out` as long as the
 /// streams.
 ///
-/// A chunk's elements are put in order of material id first (only the ids are read for it);
-/// then each run of one id is read, checked and pushed straight into the packet of its
-/// material's kernel, whose values are scattered back.
+/// A window of [`WINDOW`] elements is put in order of material id first (only the ids are
+/// read for it); then each run of one id is read into packets of its material's kernel, which
+/// checks and evaluates them, and whose values are scattered back.
 ///
 /// # Errors
 /// The invalid elements, which are set to zero while the others are evaluated.
@@ -360,16 +433,18 @@ pub fn eval_hits(
     out: &mut [Vec3],
 ) -> Result<(), InvalidHits> {
     let mut report = Report::default();
-    let mut ids = [0u32; CHUNK];
-    let mut order = [0u16; CHUNK];
+    let mut ids = [0u32; WINDOW];
+    let mut order = [0u16; WINDOW];
     let mut packet = Packet::new();
     let isa = kernel::active();
     let mixed = hits.material_id.filter(|s| !s.is_uniform());
-    for start in (0..out.len()).step_by(CHUNK) {
-        let len = CHUNK.min(out.len() - start);
+    // Without several ids, every window is one run, in order.
+    for (k, o) in order.iter_mut().enumerate() {
+        *o = k as u16;
+    }
+    for start in (0..out.len()).step_by(WINDOW) {
+        let len = WINDOW.min(out.len() - start);
         let out = &mut out[start..start + len];
-        // What invalid elements keep; the others are overwritten.
-        out.fill(Vec3::ZERO);
         let order = &mut order[..len];
         match mixed {
             Some(stream) => {
@@ -378,16 +453,14 @@ pub fn eval_hits(
                 }
                 group_by_id(&ids[..len], order);
             }
-            None => {
-                let id = hits.material_id.map_or(0, |s| s.get(start));
-                ids[..len].fill(id);
-                for (k, o) in order.iter_mut().enumerate() {
-                    *o = k as u16;
-                }
-            }
+            None => ids[0] = hits.material_id.map_or(0, |s| s.get(start)),
         }
-        for (id, run) in runs(len, |k| ids[usize::from(order[k])]) {
-            let rows = &order[run];
+        let id_at = |k: usize| match mixed {
+            Some(_) => ids[usize::from(order[k])],
+            None => ids[0],
+        };
+        for (id, rows) in runs(len, id_at) {
+            let rows = &order[rows];
             let material = usize::try_from(id).ok().and_then(|id| materials.get(id));
             let kernels = material.and_then(|m| kernel::select_packet(isa, m));
             let (Some(material), Some(kernels)) = (material, kernels) else {
@@ -395,176 +468,109 @@ pub fn eval_hits(
                 // per-call functions, which it equals bit for bit.
                 for &k in rows {
                     let i = start + usize::from(k);
-                    match element(materials, hits, i, Reads::Light) {
-                        Ok(e) => out[usize::from(k)] = e.eval(),
-                        Err(why) => report.add(i, why),
-                    }
+                    out[usize::from(k)] = match element(materials, hits, i, Reads::Light) {
+                        Ok(e) => e.eval(),
+                        Err(why) => {
+                            report.add(i, why);
+                            Vec3::ZERO
+                        }
+                    };
                 }
                 continue;
             };
-            read_packet(&mut packet, material, hits, start, rows);
-            drop_invalid_rows(&mut packet, material, materials, hits, start, &mut report);
-            // SAFETY: `active` only chooses instruction sets this CPU supports.
-            unsafe { kernels[usize::from(hits.t.is_some())](material, &mut packet) };
-            packet.scatter(out);
+            for rows in rows.chunks(CHUNK) {
+                let run = Run {
+                    start,
+                    rows,
+                    in_order: mixed.is_none(),
+                };
+                read_packet(&mut packet, material, hits, run);
+                // SAFETY: `active` only chooses instruction sets this CPU supports.
+                unsafe { kernels[usize::from(hits.t.is_some())](material, &mut packet) };
+                // Every row gets its value, zero for the rejected ones.
+                packet.scatter(out);
+                for k in packet.rejected() {
+                    let i = start + usize::from(k);
+                    match element(materials, hits, i, Reads::Light) {
+                        Err(why) => report.add(i, why),
+                        // Not met: the kernel's checks are element()'s. Were they ever to
+                        // differ, element() would have the last word.
+                        Ok(e) => out[usize::from(k)] = e.eval(),
+                    }
+                }
+            }
         }
     }
     report.finish()
 }
 
-/// Fills `packet` with the elements `start + k` for `k` in `rows` (chunk offsets, which become
-/// the rows' indices), all of `material`, column by column: each stream is read in a loop of its
-/// own, and the material's value fills the column of a stream not given. Nothing is checked.
+/// Fills `packet` with the elements of `run` (at most [`CHUNK`]; their offsets in the window
+/// become the rows' indices), all of `material`, column by column: each stream is read in a
+/// loop of its own, and the material's value fills the column of a stream not given. Nothing
+/// is checked.
 #[inline(always)]
-fn read_packet(
-    packet: &mut Packet,
-    material: &Material,
-    hits: &Hits<'_>,
-    start: usize,
-    rows: &[u16],
-) {
-    let len = rows.len();
+fn read_packet(packet: &mut Packet, material: &Material, hits: &Hits<'_>, run: Run<'_>) {
+    let len = run.rows.len();
     packet.len = len;
-    packet.index[..len].copy_from_slice(rows);
-    read_vectors(&mut packet.n, Some(hits.n), Vec3::Z, start, rows);
-    read_vectors(&mut packet.t, hits.t, Vec3::X, start, rows);
-    read_vectors(&mut packet.l, hits.l, Vec3::Z, start, rows);
-    read_vectors(&mut packet.v, Some(hits.v), Vec3::Z, start, rows);
+    packet.index[..len].copy_from_slice(run.rows);
+    read_vectors(&mut packet.n, Some(hits.n), Vec3::Z, run);
+    // The kernels without tangents do not read the column.
+    if hits.t.is_some() {
+        read_vectors(&mut packet.t, hits.t, Vec3::X, run);
+    }
+    read_vectors(&mut packet.l, hits.l, Vec3::Z, run);
+    read_vectors(&mut packet.v, Some(hits.v), Vec3::Z, run);
     read_scalars(
         &mut packet.roughness,
         hits.roughness,
         material.roughness,
-        start,
-        rows,
+        run,
     );
     let own_y = material.roughness_y;
-    read_scalars(
-        &mut packet.roughness_y,
-        hits.roughness_y,
-        own_y,
-        start,
-        rows,
-    );
-    read_vectors(
-        &mut packet.diffuse,
-        hits.diffuse,
-        material.diffuse,
-        start,
-        rows,
-    );
-    read_vectors(
-        &mut packet.specular,
-        hits.specular,
-        material.specular,
-        start,
-        rows,
-    );
+    read_scalars(&mut packet.roughness_y, hits.roughness_y, own_y, run);
+    read_vectors(&mut packet.diffuse, hits.diffuse, material.diffuse, run);
+    read_vectors(&mut packet.specular, hits.specular, material.specular, run);
 }
 
-/// Rows `0..rows.len()` of `columns`: the elements `start + k` of `stream` for `k` in `rows`,
-/// or `own` for all when it is not given.
+/// The elements of a run of one material: `start + k` for `k` in `rows`.
+#[derive(Clone, Copy)]
+struct Run<'a> {
+    start: usize,
+    rows: &'a [u16],
+    /// `rows` is consecutive.
+    in_order: bool,
+}
+
+/// Rows `0..` of `columns`: the elements of `run` in `stream`, or `own` for all when it is not
+/// given.
 #[inline(always)]
 fn read_vectors(
     columns: &mut [Column; 3],
     stream: Option<Stream<'_, Vec3>>,
     own: Vec3,
-    start: usize,
-    rows: &[u16],
+    run: Run<'_>,
 ) {
     let [x, y, z] = columns;
-    let (x, y, z) = (
-        &mut x[..rows.len()],
-        &mut y[..rows.len()],
-        &mut z[..rows.len()],
-    );
     match stream {
-        Some(s) => {
-            let rows = rows.iter().map(|&k| s.get(start + usize::from(k)));
-            for (((x, y), z), w) in x.iter_mut().zip(y.iter_mut()).zip(z.iter_mut()).zip(rows) {
-                (*x, *y, *z) = (w.x, w.y, w.z);
-            }
-        }
+        Some(s) => s.read_rows(run.start, run.rows, run.in_order, |j, w| {
+            (x[j], y[j], z[j]) = (w.x, w.y, w.z);
+        }),
         None => {
-            x.fill(own.x);
-            y.fill(own.y);
-            z.fill(own.z);
+            let len = run.rows.len();
+            x[..len].fill(own.x);
+            y[..len].fill(own.y);
+            z[..len].fill(own.z);
         }
     }
 }
 
 /// [`read_vectors`] of one column.
 #[inline(always)]
-fn read_scalars(
-    column: &mut Column,
-    stream: Option<Stream<'_, f32>>,
-    own: f32,
-    start: usize,
-    rows: &[u16],
-) {
-    let column = &mut column[..rows.len()];
+fn read_scalars(column: &mut Column, stream: Option<Stream<'_, f32>>, own: f32, run: Run<'_>) {
     match stream {
-        Some(s) => {
-            for (c, &k) in column.iter_mut().zip(rows) {
-                *c = s.get(start + usize::from(k));
-            }
-        }
-        None => column.fill(own),
+        Some(s) => s.read_rows(run.start, run.rows, run.in_order, |j, m| column[j] = m),
+        None => column[..run.rows.len()].fill(own),
     }
-}
-
-/// Checks the rows of a packet of [`read_packet`] (all of `material`) as [`element`] does,
-/// reports the invalid ones
-/// (with [`element`]'s reason) and moves the valid ones together; sets the roughness along the
-/// bitangent of isotropic rows to their roughness, as the kernels take it.
-fn drop_invalid_rows(
-    packet: &mut Packet,
-    material: &Material,
-    materials: &[Material],
-    hits: &Hits<'_>,
-    start: usize,
-    report: &mut Report,
-) {
-    let given_t = hits.t.is_some();
-    let row = |c: &[Column; 3], j| Packet::row(c, j);
-    // Only what was streamed needs a check: the rest is the (valid) material's.
-    let (given_m, given_m_y) = (hits.roughness.is_some(), hits.roughness_y.is_some());
-    let (given_d, given_s) = (hits.diffuse.is_some(), hits.specular.is_some());
-    let mut kept = 0;
-    for j in 0..packet.len.min(CHUNK) {
-        let (n, m, m_y) = (
-            row(&packet.n, j),
-            packet.roughness[j],
-            packet.roughness_y[j],
-        );
-        let anisotropic = is_anisotropic(m, m_y);
-        let valid = is_valid_direction(n)
-            & (!given_t || is_valid_direction(row(&packet.t, j)))
-            & is_valid_direction(row(&packet.l, j))
-            & is_valid_direction(row(&packet.v, j))
-            & (!given_m || is_valid_roughness(m))
-            & (!given_m_y || is_valid_roughness_y(m_y))
-            & (!given_d || is_valid_colour(row(&packet.diffuse, j)))
-            & (!given_s || is_valid_colour(row(&packet.specular, j)))
-            & (!anisotropic || given_t);
-        // The tangent's angle, where there is one.
-        let valid = valid
-            && (!anisotropic || material.distribution != Distribution::BlinnPhong)
-            && (!given_t || Azimuths::is_valid_tangent(n, row(&packet.t, j)));
-        if !valid {
-            // element() has the last word, and names the field at fault.
-            let i = start + usize::from(packet.index[j]);
-            if let Err(why) = element(materials, hits, i, Reads::Light) {
-                report.add(i, why);
-                continue;
-            }
-        }
-        packet.roughness_y[j] = if m_y > 0.0 { m_y } else { m };
-        if kept != j {
-            packet.move_row(j, kept);
-        }
-        kept += 1;
-    }
-    packet.len = kept;
 }
 
 /// `out[i]` = `pdf_tangent` or `pdf` of element `i`, as [`eval_hits`].
@@ -633,33 +639,4 @@ fn per_element<'m, T>(
         };
     }
     report.finish()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{is_valid_roughness, is_valid_roughness_y};
-
-    /// The predicates on the bits are the comparisons they stand for, at every kind of value.
-    #[test]
-    fn bit_predicates_are_the_comparisons() {
-        let values = [
-            0.0,
-            -0.0,
-            f32::from_bits(1),
-            -f32::from_bits(1),
-            f32::MIN_POSITIVE,
-            0.3,
-            -0.3,
-            f32::MAX,
-            f32::MIN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-        ];
-        for m in values {
-            assert_eq!(is_valid_roughness(m), m > 0.0 && m.is_finite(), "{m}");
-            assert_eq!(is_valid_roughness_y(m), m >= 0.0 && m.is_finite(), "{m}");
-        }
-    }
 }

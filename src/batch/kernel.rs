@@ -22,6 +22,7 @@
 //!
 //! Every formula stays in [`crate::model`], written once: the kernel only arranges the loop.
 
+use super::hits::{self, Rows};
 use super::{RgbSlicesMut, Vec3Slices};
 use crate::lanes::{Lanes, Memory, V3};
 use crate::model::eval::{Params, eval_reflection};
@@ -111,9 +112,10 @@ pub fn active() -> Isa {
 /// zero, and returns how many there were. The directions and the values have one length.
 pub type Kernel = unsafe fn(&Material, Directions<'_>, Values<'_>) -> usize;
 
-/// A packet kernel: evaluates the elements of a [`Packet`] (every one valid) with the
-/// material's enumerations, lobe weight, second roughness and index, and each element's own
-/// roughnesses, colours and (for the kernels with tangents) tangent, into the packet's values.
+/// A packet kernel: evaluates the rows of a [`Packet`] with the material's enumerations, lobe
+/// weight, second roughness and index, and each row's own roughnesses, colours and (for the
+/// kernels with tangents) tangent, into the packet's values; checks each row as the shading
+/// points' reader does, and gives a rejected row the value zero ([`Packet::rejected`]).
 pub type PacketKernel = unsafe fn(&Material, &mut Packet);
 
 /// The directions of a batch, in either layout.
@@ -638,11 +640,13 @@ pub struct Packet {
     pub(crate) l: [Column; 3],
     pub(crate) v: [Column; 3],
     pub(crate) roughness: Column,
-    /// `m` along the bitangent (never 0: `roughness` when isotropic).
+    /// `m` along the bitangent (0: isotropic).
     pub(crate) roughness_y: Column,
     pub(crate) diffuse: [Column; 3],
     pub(crate) specular: [Column; 3],
     value: [Column; 3],
+    /// Bit `k % 64` of word `k / 64`: row `k` was rejected by the kernel's checks.
+    rejected: [u64; CHUNK / 64],
 }
 
 impl Packet {
@@ -662,32 +666,16 @@ impl Packet {
             diffuse: [column; 3],
             specular: [column; 3],
             value: [column; 3],
+            rejected: [0; CHUNK / 64],
         }
     }
 
-    /// Moves row `from` to row `to`.
-    pub(crate) fn move_row(&mut self, from: usize, to: usize) {
-        self.index[to] = self.index[from];
-        for columns in [
-            &mut self.n,
-            &mut self.t,
-            &mut self.l,
-            &mut self.v,
-            &mut self.diffuse,
-            &mut self.specular,
-        ] {
-            for c in columns {
-                c[to] = c[from];
-            }
-        }
-        self.roughness[to] = self.roughness[from];
-        self.roughness_y[to] = self.roughness_y[from];
-    }
-
-    /// Row `k` of three columns.
-    #[inline(always)]
-    pub(crate) fn row(columns: &[Column; 3], k: usize) -> Vec3 {
-        Vec3::new(columns[0][k], columns[1][k], columns[2][k])
+    /// The rows that the kernel rejected (their values are zero), by their `index`, lowest
+    /// row first.
+    pub fn rejected(&self) -> impl Iterator<Item = u16> + '_ {
+        (0..self.len.min(CHUNK))
+            .filter(|&k| self.rejected[k / 64] >> (k % 64) & 1 != 0)
+            .map(|k| self.index[k])
     }
 
     /// Writes the value of each element to `out[index]`.
@@ -753,29 +741,49 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
     };
     let grey = is_grey(material.eta, material.k);
     packet.pad(R::LANES, &material);
-    let roughness2 = R::splat(material.roughness2);
+    packet.rejected = [0; CHUNK / 64];
+    let (roughness2, zero) = (R::splat(material.roughness2), R::splat(0.0));
     for start in (0..packet.len).step_by(R::LANES) {
-        let params = Params {
+        let rows = Rows {
+            n: load_columns(&packet.n, start),
+            t: if T {
+                Some(load_columns(&packet.t, start))
+            } else {
+                None
+            },
+            l: load_columns(&packet.l, start),
+            v: load_columns(&packet.v, start),
             roughness: R::load(&packet.roughness[start..]),
             roughness_y: R::load(&packet.roughness_y[start..]),
-            roughness2,
             diffuse: load_columns(&packet.diffuse, start),
             specular: load_columns(&packet.specular, start),
         };
-        let (n, l, v) = (
-            load_columns(&packet.n, start),
-            load_columns(&packet.l, start),
-            load_columns(&packet.v, start),
-        );
-        let value = if T {
-            let t = load_columns(&packet.t, start);
-            let (geometry, azimuths) =
-                Geometry::with_tangent_lanes(n, t, l, v, material.two_sided());
-            reflection_value(&material, &params, geometry, Some(&azimuths), grey)
-        } else {
-            let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
-            reflection_value(&material, &params, geometry, None, grey)
+        // The rows are checked here, where it costs a few vector operations; a rejected row
+        // is evaluated all the same (its lanes' values are discarded).
+        let accepted = hits::accepted(&material, &rows);
+        let rejected = !R::bits(accepted) & lane_bits(R::LANES.min(packet.len - start));
+        packet.rejected[start / 64] |= u64::from(rejected) << (start % 64);
+        let params = Params {
+            roughness: rows.roughness,
+            // An isotropic row's second roughness is its roughness.
+            roughness_y: R::select(rows.roughness_y.gt(zero), rows.roughness_y, rows.roughness),
+            roughness2,
+            diffuse: rows.diffuse,
+            specular: rows.specular,
         };
+        let two_sided = material.two_sided();
+        let value = match rows.t {
+            Some(t) => {
+                let (geometry, azimuths) =
+                    Geometry::with_tangent_lanes(rows.n, t, rows.l, rows.v, two_sided);
+                reflection_value(&material, &params, geometry, Some(&azimuths), grey)
+            }
+            None => {
+                let geometry = Geometry::from_lanes(rows.n, rows.l, rows.v, two_sided);
+                reflection_value(&material, &params, geometry, None, grey)
+            }
+        };
+        let value = V3::select(accepted, value, V3::splat(zero));
         value.x.store(&mut packet.value[0][start..]);
         value.y.store(&mut packet.value[1][start..]);
         value.z.store(&mut packet.value[2][start..]);

@@ -257,13 +257,24 @@ impl Azimuths {
     #[inline(always)]
     #[must_use]
     pub fn is_valid_tangent(n: Vec3, t: Vec3) -> bool {
-        let (n, t) = (n.as_dvec3(), t.as_dvec3());
-        let bound = f64::from(Self::MIN_SIN2_THETA_T) * n.length_squared() * t.length_squared();
-        n.cross(t).length_squared() >= bound
+        Azimuths::<f32>::is_valid_tangent_lanes(n.into(), t.into())
     }
 }
 
 impl<R: Lanes> Azimuths<R> {
+    /// [`Azimuths::is_valid_tangent`] of each lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn is_valid_tangent_lanes(n: V3<R>, t: V3<R>) -> R::Mask {
+        let (n, t) = (widen(n), widen(t));
+        let splat = <R::Wide as WideLanes>::splat;
+        let bound = splat(f64::from(Azimuths::MIN_SIN2_THETA_T)) * sum_of_squares(n);
+        let parallel = sum_of_squares(cross(n, t)).lt(bound * sum_of_squares(t));
+        // The mask of f64 lanes reaches the f32 lanes through a value.
+        let parallel = R::Wide::select(parallel, splat(1.0), splat(0.0)).narrow();
+        parallel.eq(R::splat(0.0))
+    }
+
     /// The azimuths of the unit vectors `n̂`, `l̂`, `v̂` for the tangent `t` (f64 lanes).
     #[inline(always)]
     fn from_wide(n: V3<R::Wide>, t: V3<R::Wide>, l: V3<R::Wide>, v: V3<R::Wide>) -> Self {
@@ -325,6 +336,13 @@ fn dot<W: WideLanes>(a: V3<W>, b: V3<W>) -> W {
 #[inline(always)]
 fn length_squared<W: WideLanes>(a: V3<W>) -> W {
     dot(a, a)
+}
+
+/// `|a|²` without fused operations: the same bits on every path, for a comparison that must
+/// agree between them.
+#[inline(always)]
+fn sum_of_squares<W: WideLanes>(a: V3<W>) -> W {
+    a.x * a.x + a.y * a.y + a.z * a.z
 }
 
 /// `a × b`.
