@@ -562,32 +562,31 @@ fn tangents_at_the_parallel_limit_are_judged_as_per_call() {
         ids: false,
         params: false,
     };
-    let (status, out) = eval_hits(&raw, &record_streams(&records, given), count);
-    let mut rejected = Vec::new();
-    for (i, r) in records.iter().enumerate() {
-        let mut want = cook_torrance_rgb::default();
-        let call = unsafe {
-            cook_torrance_eval_tangent(
-                &raw[0],
-                r.n.into(),
-                r.t.into(),
-                r.l.into(),
-                r.v.into(),
-                &mut want,
-            )
-        };
-        if call == S::Ok {
-            assert_per_call_eval(&material, r, true, out[i]);
-        } else {
-            assert_eq!(out[i], Vec3::ZERO, "element {i}");
-            rejected.push(i);
-        }
-    }
+    // The per-call judgement first: each call sets the last error.
+    let accepted: Vec<bool> = records
+        .iter()
+        .map(|r| {
+            let mut value = cook_torrance_rgb::default();
+            let call = unsafe {
+                cook_torrance_eval_tangent(
+                    &raw[0],
+                    r.n.into(),
+                    r.t.into(),
+                    r.l.into(),
+                    r.v.into(),
+                    &mut value,
+                )
+            };
+            call == S::Ok
+        })
+        .collect();
+    let rejected: Vec<usize> = (0..count).filter(|&i| !accepted[i]).collect();
     assert!(
         rejected.len() > count / 4 && rejected.len() < 3 * count / 4,
         "the cases straddle the limit: {} rejected",
         rejected.len()
     );
+    let (status, out) = eval_hits(&raw, &record_streams(&records, given), count);
     let words = [
         format!("hits->t[{}]", rejected[0]),
         format!("{} invalid elements", rejected.len()),
@@ -598,6 +597,13 @@ fn tangents_at_the_parallel_limit_are_judged_as_per_call() {
         "cook_torrance_eval_hits",
         &words.iter().map(String::as_str).collect::<Vec<_>>(),
     );
+    for (i, r) in records.iter().enumerate() {
+        if accepted[i] {
+            assert_per_call_eval(&material, r, true, out[i]);
+        } else {
+            assert_eq!(out[i], Vec3::ZERO, "element {i}");
+        }
+    }
 }
 
 #[test]
