@@ -631,7 +631,7 @@ pub(crate) type Column = [f32; CHUNK];
 /// stack), for a [`PacketKernel`], and their values.
 ///
 /// The shading points' reader fills it column by column: it sets `len` and the rows `0..len`
-/// of every column.
+/// of every column the kernel reads (the tangents only for the kernels with tangents).
 pub struct Packet {
     pub(crate) len: usize,
     pub(crate) index: [u16; CHUNK],
