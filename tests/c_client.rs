@@ -156,7 +156,12 @@ fn check_output(stdout: &str) {
         samples.push(model::sample_tangent(&m, n, t, v, u).pdf);
     }
     assert_eq!(numbers(first("pdf_hits")), pdfs);
-    assert_eq!(numbers(first("sample_hits")), samples);
+    // The samples of the vector kernels, to their rounding.
+    let sampled = numbers(first("sample_hits"));
+    assert_eq!(sampled.len(), samples.len());
+    for (got, want) in sampled.iter().zip(&samples) {
+        assert!((got - want).abs() <= 1e-4 * want.abs(), "{got} vs {want}");
+    }
     assert!(
         first("error_hits").starts_with("error_hits cook_torrance_eval_hits: hits->t[0]"),
         "{}",

@@ -373,6 +373,7 @@ fn records_arrays_and_stride_zero_give_the_same_bits() {
 #[test]
 fn pdf_and_sample_are_the_per_call_results() {
     let mut rng = Rng::new(23);
+    let (mut close, mut all) = (0, 0);
     for given in EVERY_COMBINATION {
         let (materials, records) = valid_case(&mut rng, given, 300);
         let hits = record_streams(&records, given);
@@ -399,33 +400,73 @@ fn pdf_and_sample_are_the_per_call_results() {
         assert_eq!((p, s), (S::Ok, S::Ok), "{}", last_error());
         for ((r, got_pdf), got) in records.iter().zip(&pdf).zip(&samples) {
             let m = substituted(&materials, r, given);
-            assert_per_call_pdf_and_sample(&m, r, given.t, *got_pdf, got);
+            close += usize::from(assert_per_call_pdf_and_sample(
+                &m, r, given.t, *got_pdf, got,
+            ));
+            all += 1;
         }
     }
+    // The vector sampler rounds differently (fused multiply–adds) and Newton's iteration may
+    // stop at another point within its tolerance, where the slope density is low.
+    assert!(
+        100 * close >= 99 * all,
+        "{close} of {all} samples within 1e-5"
+    );
 }
 
-/// Asserts that `got_pdf` and `got`, what `pdf_hits` and `sample_hits` gave for record `r`,
-/// are the per-call results of its substituted material `m`, bit for bit.
+/// Asserts that `got_pdf`, what `pdf_hits` gave for record `r`, is the per-call result of its
+/// substituted material `m` bit for bit, and that `got`, what `sample_hits` gave, is the
+/// per-call sample up to the rounding of the vector kernels: the same lobe and outcome, a
+/// direction within 1e-2, and the density and weight of its own direction within the accuracy
+/// bound. Returns whether the direction is within 1e-5 of the per-call one.
 fn assert_per_call_pdf_and_sample(
     m: &Material,
     r: &Record,
     with_t: bool,
     got_pdf: f32,
     got: &cook_torrance_sample_result,
-) {
-    let (want_pdf, want) = if with_t {
+) -> bool {
+    let (pdf, sample, eval): (f32, model::Sample, _) = if with_t {
         (
             model::pdf_tangent(m, r.n, r.t, r.l, r.v),
             model::sample_tangent(m, r.n, r.t, r.v, r.u),
+            model::eval_tangent(m, r.n, r.t, got.l.into(), r.v),
         )
     } else {
         (
             model::pdf(m, r.n, r.l, r.v),
             model::sample(m, r.n, r.v, r.u),
+            model::eval(m, r.n, got.l.into(), r.v),
         )
     };
-    assert_eq!(got_pdf.to_bits(), want_pdf.to_bits(), "{m:?} {r:?}");
-    assert_eq!(*got, cook_torrance_sample_result::from(want), "{m:?} {r:?}");
+    assert_eq!(got_pdf.to_bits(), pdf.to_bits(), "{m:?} {r:?}");
+    let want = cook_torrance_sample_result::from(sample);
+    assert_eq!(got.lobe, want.lobe, "{m:?} {r:?}: {got:?} vs {want:?}");
+    assert_eq!(
+        got.pdf > 0.0,
+        want.pdf > 0.0,
+        "{m:?} {r:?}: {got:?} vs {want:?}"
+    );
+    let (got_l, want_l) = (Vec3::from(got.l), Vec3::from(want.l));
+    let distance = (got_l - want_l).abs().max_element();
+    assert!(distance < 1e-2, "{m:?} {r:?}: {got:?} vs {want:?}");
+    if got.pdf > 0.0 {
+        let own_pdf = if with_t {
+            model::pdf_tangent(m, r.n, r.t, got_l, r.v)
+        } else {
+            model::pdf(m, r.n, got_l, r.v)
+        };
+        let e = relative_error(f64::from(got.pdf), f64::from(own_pdf), 1e-30);
+        assert!(e < 2e-5, "{m:?} {r:?}: pdf {} vs {own_pdf}", got.pdf);
+        let weight = Vec3::from(got.weight);
+        let want_weight = eval / own_pdf;
+        let floor = 1e-6 * f64::from(want_weight.max_element()) + 1e-30;
+        for c in 0..3 {
+            let e = relative_error(f64::from(weight[c]), f64::from(want_weight[c]), floor);
+            assert!(e < 4e-5, "{m:?} {r:?}: weight {weight} vs {want_weight}");
+        }
+    }
+    distance < 1e-5
 }
 
 /// A change that makes a record invalid.

@@ -7,13 +7,14 @@
 //! a stream at a time, into a [`Packet`] (a structure of arrays on the stack) that the
 //! vectorized kernel of that material checks and evaluates ([`super::kernel::select_packet`]);
 //! the values are scattered back, and the rows the kernel rejected are read once more, as one
-//! element, for the report's reason. The density and the sampler are computed element by
-//! element. Nothing allocates.
+//! element, for the report's reason. The sampler runs the same way through its own packet
+//! kernels; the density is computed element by element. Nothing allocates.
 
-use super::kernel::{self, CHUNK, Column, Packet};
+use super::kernel::{self, CHUNK, Column, Op, Packet};
 use super::{group_by_id, runs};
 use crate::lanes::{Lanes, V3};
 use crate::model::geometry::is_valid_lanes;
+use crate::model::sample::is_valid_u_lanes;
 use crate::model::{self, Azimuths, Distribution, Lobe, Material, Sample, is_valid_direction};
 use glam::Vec3;
 use std::fmt;
@@ -322,7 +323,7 @@ pub(super) struct Rows<R> {
     pub n: V3<R>,
     /// Tangents, for the kernels of a call with a tangent stream.
     pub t: Option<V3<R>>,
-    /// Directions towards the light.
+    /// Directions towards the light, or the sampler's numbers `u`.
     pub l: V3<R>,
     /// Directions towards the viewer.
     pub v: V3<R>,
@@ -337,13 +338,18 @@ pub(super) struct Rows<R> {
 }
 
 /// The lanes of `rows` (of `material`) that [`element`] accepts: the same checks, one per lane,
-/// so that the kernels check the rows they evaluate. A value that is the (valid) material's
-/// passes.
+/// so that the kernels check the rows they compute; `rows.l` holds numbers `u` when
+/// `sampling`. A value that is the (valid) material's passes.
 #[inline(always)]
-pub(super) fn accepted<R: Lanes>(material: &Material, rows: &Rows<R>) -> R::Mask {
+pub(super) fn accepted<R: Lanes>(material: &Material, rows: &Rows<R>, sampling: bool) -> R::Mask {
     let anisotropic = is_anisotropic(rows.roughness, rows.roughness_y);
+    let l_or_u = if sampling {
+        is_valid_u_lanes(rows.l)
+    } else {
+        is_valid_lanes(rows.l)
+    };
     let mut accepted = is_valid_lanes(rows.n)
-        & is_valid_lanes(rows.l)
+        & l_or_u
         & is_valid_lanes(rows.v)
         & is_valid_roughness(rows.roughness)
         & is_valid_roughness_y(rows.roughness_y)
@@ -432,6 +438,42 @@ pub fn eval_hits(
     hits: &Hits<'_>,
     out: &mut [Vec3],
 ) -> Result<(), InvalidHits> {
+    let through = Through {
+        op: Op::Eval,
+        per_call: Element::eval,
+        invalid: |_| Vec3::ZERO,
+        scatter: Packet::scatter,
+    };
+    shade(materials, hits, out, &through)
+}
+
+/// How [`shade`] computes one function: its packet kernels, its per-call function of an
+/// element, what an invalid element `i` gets, and how a packet's results reach `out`.
+struct Through<P, I, S> {
+    op: Op,
+    per_call: P,
+    invalid: I,
+    scatter: S,
+}
+
+/// `out[i]` = the per-call function of element `i` through packets of its material's kernels,
+/// as [`eval_hits`] describes.
+#[inline(always)]
+fn shade<'m, T, P, I, S>(
+    materials: &'m [Material],
+    hits: &Hits<'_>,
+    out: &mut [T],
+    through: &Through<P, I, S>,
+) -> Result<(), InvalidHits>
+where
+    P: Fn(&Element<'m>) -> T,
+    I: Fn(usize) -> T,
+    S: Fn(&Packet, &mut [T]),
+{
+    let reads = match through.op {
+        Op::Eval => Reads::Light,
+        Op::Sample => Reads::Numbers,
+    };
     let mut report = Report::default();
     let mut ids = [0u32; WINDOW];
     let mut order = [0u16; WINDOW];
@@ -459,22 +501,26 @@ pub fn eval_hits(
             Some(_) => ids[usize::from(order[k])],
             None => ids[0],
         };
+        // Element k of the window, through the per-call function.
+        let per_call = |out: &mut [T], report: &mut Report, k: u16| {
+            let i = start + usize::from(k);
+            out[usize::from(k)] = match element(materials, hits, i, reads) {
+                Ok(e) => (through.per_call)(&e),
+                Err(why) => {
+                    report.add(i, why);
+                    (through.invalid)(i)
+                }
+            };
+        };
         for (id, rows) in runs(len, id_at) {
             let rows = &order[rows];
             let material = usize::try_from(id).ok().and_then(|id| materials.get(id));
-            let kernels = material.and_then(|m| kernel::select_packet(isa, m));
+            let kernels = material.and_then(|m| kernel::select_packet(isa, m, through.op));
             let (Some(material), Some(kernels)) = (material, kernels) else {
                 // An id out of range (every element invalid), or the portable path: the
                 // per-call functions, which it equals bit for bit.
                 for &k in rows {
-                    let i = start + usize::from(k);
-                    out[usize::from(k)] = match element(materials, hits, i, Reads::Light) {
-                        Ok(e) => e.eval(),
-                        Err(why) => {
-                            report.add(i, why);
-                            Vec3::ZERO
-                        }
-                    };
+                    per_call(out, &mut report, k);
                 }
                 continue;
             };
@@ -484,19 +530,15 @@ pub fn eval_hits(
                     rows,
                     in_order: mixed.is_none(),
                 };
-                read_packet(&mut packet, material, hits, run);
+                read_packet(&mut packet, material, hits, reads, run);
                 // SAFETY: `active` only chooses instruction sets this CPU supports.
                 unsafe { kernels[usize::from(hits.t.is_some())](material, &mut packet) };
-                // Every row gets its value, zero for the rejected ones.
-                packet.scatter(out);
+                (through.scatter)(&packet, out);
+                // The rejected rows are read again for the report (and their invalid result).
+                // Were the kernel's checks ever to differ from element()'s, element() would
+                // have the last word, and the element its per-call result.
                 for k in packet.rejected() {
-                    let i = start + usize::from(k);
-                    match element(materials, hits, i, Reads::Light) {
-                        Err(why) => report.add(i, why),
-                        // Not met: the kernel's checks are element()'s. Were they ever to
-                        // differ, element() would have the last word.
-                        Ok(e) => out[usize::from(k)] = e.eval(),
-                    }
+                    per_call(out, &mut report, k);
                 }
             }
         }
@@ -509,7 +551,13 @@ pub fn eval_hits(
 /// loop of its own, and the material's value fills the column of a stream not given. Nothing
 /// is checked.
 #[inline(always)]
-fn read_packet(packet: &mut Packet, material: &Material, hits: &Hits<'_>, run: Run<'_>) {
+fn read_packet(
+    packet: &mut Packet,
+    material: &Material,
+    hits: &Hits<'_>,
+    reads: Reads,
+    run: Run<'_>,
+) {
     let len = run.rows.len();
     packet.len = len;
     packet.index[..len].copy_from_slice(run.rows);
@@ -518,7 +566,10 @@ fn read_packet(packet: &mut Packet, material: &Material, hits: &Hits<'_>, run: R
     if hits.t.is_some() {
         read_vectors(&mut packet.t, hits.t, Vec3::X, run);
     }
-    read_vectors(&mut packet.l, hits.l, Vec3::Z, run);
+    match reads {
+        Reads::Light => read_vectors(&mut packet.l, hits.l, Vec3::Z, run),
+        Reads::Numbers => read_vectors(&mut packet.l, hits.u, Vec3::ZERO, run),
+    }
     read_vectors(&mut packet.v, Some(hits.v), Vec3::Z, run);
     read_scalars(
         &mut packet.roughness,
@@ -544,15 +595,16 @@ struct Run<'a> {
 /// Rows `0..` of `columns`: the elements of `run` in `stream`, or `own` for all when it is not
 /// given.
 #[inline(always)]
-fn read_vectors(
+fn read_vectors<W: Copy + Into<Vec3>>(
     columns: &mut [Column; 3],
-    stream: Option<Stream<'_, Vec3>>,
+    stream: Option<Stream<'_, W>>,
     own: Vec3,
     run: Run<'_>,
 ) {
     let [x, y, z] = columns;
     match stream {
         Some(s) => s.read_rows(run.start, run.rows, run.in_order, |j, w| {
+            let w: Vec3 = w.into();
             (x[j], y[j], z[j]) = (w.x, w.y, w.z);
         }),
         None => {
@@ -585,8 +637,8 @@ pub fn pdf_hits(
     per_element(materials, hits, Reads::Light, out, |_| 0.0, Element::pdf)
 }
 
-/// `out[i]` = `sample_tangent` or `sample` of element `i` with its numbers `u`, as
-/// [`eval_hits`]; an invalid element gets a failed sample (`l` the unit normal, or `z` when
+/// `out[i]` = `sample_tangent` or `sample` of element `i` with its numbers `u`, through packets
+/// as [`eval_hits`]; an invalid element gets a failed sample (`l` the unit normal, or `z` when
 /// the normal is invalid; weight and pdf 0).
 ///
 /// # Errors
@@ -609,14 +661,13 @@ pub fn sample_hits(
             lobe: Lobe::Diffuse,
         }
     };
-    per_element(
-        materials,
-        hits,
-        Reads::Numbers,
-        out,
-        failed,
-        Element::sample,
-    )
+    let through = Through {
+        op: Op::Sample,
+        per_call: Element::sample,
+        invalid: failed,
+        scatter: Packet::scatter_samples,
+    };
+    shade(materials, hits, out, &through)
 }
 
 /// `out[i] = value(element i)`, or `invalid(i)` for an invalid element.

@@ -25,9 +25,10 @@
 use super::hits::{self, Rows};
 use super::{RgbSlicesMut, Vec3Slices};
 use crate::lanes::{Lanes, Memory, V3};
-use crate::model::eval::{Params, eval_reflection};
+use crate::model::eval::{Params, reflection_value};
 use crate::model::geometry::is_valid_lanes;
-use crate::model::{Distribution, Fresnel, Geometry, Masking, Material, is_grey};
+use crate::model::sample::sample_lanes;
+use crate::model::{Distribution, Fresnel, Geometry, Lobe, Masking, Material, Sample, is_grey};
 use glam::Vec3;
 use std::ffi::CStr;
 use std::sync::OnceLock;
@@ -112,10 +113,11 @@ pub fn active() -> Isa {
 /// zero, and returns how many there were. The directions and the values have one length.
 pub type Kernel = unsafe fn(&Material, Directions<'_>, Values<'_>) -> usize;
 
-/// A packet kernel: evaluates the rows of a [`Packet`] with the material's enumerations, lobe
-/// weight, second roughness and index, and each row's own roughnesses, colours and (for the
-/// kernels with tangents) tangent, into the packet's values; checks each row as the shading
-/// points' reader does, and gives a rejected row the value zero ([`Packet::rejected`]).
+/// A packet kernel: evaluates or samples ([`Op`]) the rows of a [`Packet`] with the material's
+/// enumerations, lobe weight, second roughness and index, and each row's own roughnesses,
+/// colours and (for the kernels with tangents) tangent, into the packet's results; checks each
+/// row as the shading points' reader does, and gives a rejected row zeros
+/// ([`Packet::rejected`]).
 pub type PacketKernel = unsafe fn(&Material, &mut Packet);
 
 /// The directions of a batch, in either layout.
@@ -347,12 +349,25 @@ pub fn select(isa: Isa, material: &Material) -> Kernel {
     by_distribution::<Batches>(isa, material)
 }
 
-/// The packet kernels of `material` on path `isa` (which must be supported), as [`select`]:
-/// for packets without and with tangents. `None` on the portable path, where packets are
-/// evaluated with the per-call functions.
+/// What a packet kernel computes for each row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Op {
+    /// The value at the row's `l` (the packet's values).
+    Eval,
+    /// A sample with the row's numbers `u`, which the `l` columns hold (the packet's values are
+    /// the weights; its sampled directions, densities and lobes are set too).
+    Sample,
+}
+
+/// The packet kernels of `material` for `op` on path `isa` (which must be supported), as
+/// [`select`]: for packets without and with tangents. `None` on the portable path, where
+/// packets are computed with the per-call functions.
 #[must_use]
-pub fn select_packet(isa: Isa, material: &Material) -> Option<[PacketKernel; 2]> {
-    by_distribution::<Packets>(isa, material)
+pub fn select_packet(isa: Isa, material: &Material, op: Op) -> Option<[PacketKernel; 2]> {
+    match op {
+        Op::Eval => by_distribution::<Packets<false>>(isa, material),
+        Op::Sample => by_distribution::<Packets<true>>(isa, material),
+    }
 }
 
 /// A set of kernels, one per distribution × masking × Fresnel × instruction set.
@@ -365,8 +380,8 @@ trait Family {
 
 /// The kernels of [`Kernel`].
 struct Batches;
-/// The kernels of [`PacketKernel`].
-struct Packets;
+/// The kernels of [`PacketKernel`] that evaluate (`S` false) or sample (`S` true).
+struct Packets<const S: bool>;
 
 /// Implements [`Family`] for `$family` with the entry points `$portable`, `$avx2`, `$avx512`.
 macro_rules! family {
@@ -388,15 +403,33 @@ family!(Batches, Kernel, |isa| match isa {
     #[cfg(not(target_arch = "x86_64"))]
     _ => portable::<D, G, F>,
 });
-// The portable path evaluates packets element by element with the per-call functions (which it
+// The portable path computes packets element by element with the per-call functions (which it
 // equals bit for bit): no packet kernels of its own.
-family!(Packets, Option<[PacketKernel; 2]>, |isa| match isa {
+family!(Packets<false>, Option<[PacketKernel; 2]>, |isa| match isa {
     #[cfg(target_arch = "x86_64")]
-    Isa::Avx2 => Some([avx2_packet::<D, G, F, false>, avx2_packet::<D, G, F, true>]),
+    Isa::Avx2 => Some([
+        avx2_packet::<D, G, F, false, false>,
+        avx2_packet::<D, G, F, true, false>
+    ]),
     #[cfg(target_arch = "x86_64")]
     Isa::Avx512 => Some([
-        avx512_packet::<D, G, F, false>,
-        avx512_packet::<D, G, F, true>
+        avx512_packet::<D, G, F, false, false>,
+        avx512_packet::<D, G, F, true, false>
+    ]),
+    _ => None,
+});
+/// The `F` of the sampling kernels: the Fresnel term is the material's, matched at each use
+/// (a branch that every vector takes the same way), not compiled into kernels of its own.
+const ANY_FRESNEL: u32 = u32::MAX;
+// A sampling kernel holds the sampler, the density and the model: it is compiled once per
+// distribution × masking, and for AVX2 only, which AVX-512 processors run too (the two paths
+// compute the same bits). Four Fresnel terms and two instruction sets would make eight times
+// the code, which the crate's build could not afford.
+family!(Packets<true>, Option<[PacketKernel; 2]>, |isa| match isa {
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx2 | Isa::Avx512 => Some([
+        avx2_packet::<D, G, ANY_FRESNEL, false, true>,
+        avx2_packet::<D, G, ANY_FRESNEL, true, true>
     ]),
     _ => None,
 });
@@ -453,12 +486,12 @@ macro_rules! kernel_for {
     (@packet $(#[$attr:meta])* $packet:ident, $lanes:ty, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
-        unsafe fn $packet<const D: u32, const G: u32, const F: u32, const T: bool>(
+        unsafe fn $packet<const D: u32, const G: u32, const F: u32, const T: bool, const S: bool>(
             material: &Material,
             packet: &mut Packet,
         ) {
             let _environment = FpEnvironment::default_for_kernels();
-            run_packet::<$lanes, D, G, F, T>(material, packet);
+            run_packet::<$lanes, D, G, F, T, S>(material, packet);
         }
     };
 }
@@ -637,6 +670,7 @@ pub struct Packet {
     pub(crate) index: [u16; CHUNK],
     pub(crate) n: [Column; 3],
     pub(crate) t: [Column; 3],
+    /// `l`, or the numbers `u` of the sampler.
     pub(crate) l: [Column; 3],
     pub(crate) v: [Column; 3],
     pub(crate) roughness: Column,
@@ -644,9 +678,16 @@ pub struct Packet {
     pub(crate) roughness_y: Column,
     pub(crate) diffuse: [Column; 3],
     pub(crate) specular: [Column; 3],
+    /// The values, or the samples' weights.
     value: [Column; 3],
+    /// The sampled directions.
+    sampled: [Column; 3],
+    /// The samples' densities.
+    pdf: Column,
     /// Bit `k % 64` of word `k / 64`: row `k` was rejected by the kernel's checks.
     rejected: [u64; CHUNK / 64],
+    /// Bit `k % 64` of word `k / 64`: row `k`'s sample is of the specular lobe.
+    specular_lobe: [u64; CHUNK / 64],
 }
 
 impl Packet {
@@ -666,7 +707,10 @@ impl Packet {
             diffuse: [column; 3],
             specular: [column; 3],
             value: [column; 3],
+            sampled: [column; 3],
+            pdf: column,
             rejected: [0; CHUNK / 64],
+            specular_lobe: [0; CHUNK / 64],
         }
     }
 
@@ -674,7 +718,7 @@ impl Packet {
     /// row first.
     pub fn rejected(&self) -> impl Iterator<Item = u16> + '_ {
         (0..self.len.min(CHUNK))
-            .filter(|&k| self.rejected[k / 64] >> (k % 64) & 1 != 0)
+            .filter(|&k| bit(&self.rejected, k))
             .map(|k| self.index[k])
     }
 
@@ -689,6 +733,26 @@ impl Packet {
         }
     }
 
+    /// Writes the sample of each element to `out[index]`.
+    ///
+    /// # Panics
+    /// If an index is not below `out.len()`.
+    pub fn scatter_samples(&self, out: &mut [Sample]) {
+        for k in 0..self.len {
+            let ([x, y, z], [r, g, b]) = (&self.sampled, &self.value);
+            out[usize::from(self.index[k])] = Sample {
+                l: Vec3::new(x[k], y[k], z[k]),
+                weight: Vec3::new(r[k], g[k], b[k]),
+                pdf: self.pdf[k],
+                lobe: if bit(&self.specular_lobe, k) {
+                    Lobe::Specular
+                } else {
+                    Lobe::Diffuse
+                },
+            };
+        }
+    }
+
     /// Pads the last vector of `lanes` with normal incidence and `material`'s parameters.
     fn pad(&mut self, lanes: usize, material: &Material) {
         let end = self.len.next_multiple_of(lanes).min(CHUNK);
@@ -698,7 +762,7 @@ impl Packet {
             set(&mut self.l, k, Vec3::Z);
             set(&mut self.v, k, Vec3::Z);
             self.roughness[k] = material.roughness;
-            self.roughness_y[k] = material.roughness_along_bitangent();
+            self.roughness_y[k] = material.roughness_y;
             set(&mut self.diffuse, k, material.diffuse);
             set(&mut self.specular, k, material.specular);
         }
@@ -709,6 +773,26 @@ impl Default for Packet {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// Bit `k` of a packet's row bits.
+#[inline(always)]
+fn bit(words: &[u64; CHUNK / 64], k: usize) -> bool {
+    words[k / 64] >> (k % 64) & 1 != 0
+}
+
+/// Sets the bits `bits` of rows `start..start + 32` (`start` a multiple of the lanes).
+#[inline(always)]
+fn set_bits(words: &mut [u64; CHUNK / 64], start: usize, bits: u32) {
+    words[start / 64] |= u64::from(bits) << (start % 64);
+}
+
+/// Writes rows `start..start + R::LANES` of three columns.
+#[inline(always)]
+fn store_columns<R: Memory>(columns: &mut [Column; 3], start: usize, w: V3<R>) {
+    w.x.store(&mut columns[0][start..]);
+    w.y.store(&mut columns[1][start..]);
+    w.z.store(&mut columns[2][start..]);
 }
 
 /// Sets row `k` of three columns.
@@ -727,22 +811,30 @@ fn load_columns<R: Memory>(columns: &[Column; 3], start: usize) -> V3<R> {
     )
 }
 
-/// The loop of a packet kernel, inlined into each compilation.
+/// The loop of a packet kernel, inlined into each compilation: evaluates (`S` false) or
+/// samples (`S` true) every row, with tangents when `T`.
 #[inline(always)]
-fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool>(
+fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool, const S: bool>(
     material: &Material,
     packet: &mut Packet,
 ) {
     let material = Material {
         distribution: const_enum(Distribution::from_u32(D)),
         masking: const_enum(Masking::from_u32(G)),
-        fresnel: const_enum(Fresnel::from_u32(F)),
+        fresnel: if F == ANY_FRESNEL {
+            material.fresnel
+        } else {
+            const_enum(Fresnel::from_u32(F))
+        },
         ..*material
     };
     let grey = is_grey(material.eta, material.k);
+    let two_sided = material.two_sided();
     packet.pad(R::LANES, &material);
     packet.rejected = [0; CHUNK / 64];
+    packet.specular_lobe = [0; CHUNK / 64];
     let (roughness2, zero) = (R::splat(material.roughness2), R::splat(0.0));
+    let none = V3::splat(zero);
     for start in (0..packet.len).step_by(R::LANES) {
         let rows = Rows {
             n: load_columns(&packet.n, start),
@@ -759,10 +851,10 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
             specular: load_columns(&packet.specular, start),
         };
         // The rows are checked here, where it costs a few vector operations; a rejected row
-        // is evaluated all the same (its lanes' values are discarded).
-        let accepted = hits::accepted(&material, &rows);
+        // is computed all the same (its lanes' results are discarded).
+        let accepted = hits::accepted(&material, &rows, S);
         let rejected = !R::bits(accepted) & lane_bits(R::LANES.min(packet.len - start));
-        packet.rejected[start / 64] |= u64::from(rejected) << (start % 64);
+        set_bits(&mut packet.rejected, start, rejected);
         let params = Params {
             roughness: rows.roughness,
             // An isotropic row's second roughness is its roughness.
@@ -771,39 +863,42 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
             diffuse: rows.diffuse,
             specular: rows.specular,
         };
-        let two_sided = material.two_sided();
-        let value = match rows.t {
-            Some(t) => {
-                let (geometry, azimuths) =
-                    Geometry::with_tangent_lanes(rows.n, t, rows.l, rows.v, two_sided);
-                reflection_value(&material, &params, geometry, Some(&azimuths), grey)
-            }
-            None => {
-                let geometry = Geometry::from_lanes(rows.n, rows.l, rows.v, two_sided);
-                reflection_value(&material, &params, geometry, None, grey)
+        let value = if S {
+            // A rejected row samples normal incidence: its lanes then need no more Newton
+            // steps than the others.
+            let z = V3::new(zero, zero, R::splat(1.0));
+            let (n, v) = (
+                V3::select(accepted, rows.n, z),
+                V3::select(accepted, rows.v, z),
+            );
+            let t = rows
+                .t
+                .map(|t| V3::select(accepted, t, V3::new(R::splat(1.0), zero, zero)));
+            let u = V3::select(accepted, rows.l, V3::splat(R::splat(0.5)));
+            let s = sample_lanes(&material, &params, grey, n, t, v, u);
+            store_columns(&mut packet.sampled, start, s.l);
+            R::select(accepted, s.pdf, zero).store(&mut packet.pdf[start..]);
+            set_bits(
+                &mut packet.specular_lobe,
+                start,
+                R::bits(s.specular & accepted),
+            );
+            s.weight
+        } else {
+            match rows.t {
+                Some(t) => {
+                    let (geometry, azimuths) =
+                        Geometry::with_tangent_lanes(rows.n, t, rows.l, rows.v, two_sided);
+                    reflection_value(&material, &params, &geometry, Some(&azimuths), grey)
+                }
+                None => {
+                    let geometry = Geometry::from_lanes(rows.n, rows.l, rows.v, two_sided);
+                    reflection_value(&material, &params, &geometry, None, grey)
+                }
             }
         };
-        let value = V3::select(accepted, value, V3::splat(zero));
-        value.x.store(&mut packet.value[0][start..]);
-        value.y.store(&mut packet.value[1][start..]);
-        value.z.store(&mut packet.value[2][start..]);
+        store_columns(&mut packet.value, start, V3::select(accepted, value, none));
     }
-}
-
-/// The value of `geometry` (valid directions), zero for lanes that do not reflect, which
-/// evaluate normal incidence in between.
-#[inline(always)]
-fn reflection_value<R: Lanes>(
-    material: &Material,
-    params: &Params<R>,
-    geometry: Geometry<R>,
-    azimuths: Option<&crate::model::Azimuths<R>>,
-    grey: bool,
-) -> V3<R> {
-    let reflects = geometry.is_reflection();
-    let geometry = geometry.or_normal_incidence(reflects);
-    let value = eval_reflection(material, params, &geometry, azimuths, grey).total();
-    V3::select(reflects, value, V3::splat(R::splat(0.0)))
 }
 
 /// The values of the elements `[n, l, v]`, one per lane; zero for lanes that do not reflect
@@ -817,7 +912,7 @@ fn eval_lanes<R: Memory>(
 ) -> V3<R> {
     let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
     let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
-    let value = reflection_value(material, params, geometry, None, grey);
+    let value = reflection_value(material, params, &geometry, None, grey);
     V3::select(valid, value, V3::splat(R::splat(0.0)))
 }
 

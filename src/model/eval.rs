@@ -219,6 +219,23 @@ pub(crate) fn eval_reflection<R: Lanes>(
     }
 }
 
+/// [`Reflection::total`] of `geometry`, zero for the lanes that do not reflect, which evaluate
+/// normal incidence in between (so that they bring no subnormal numbers or NaN).
+#[inline(always)]
+#[must_use]
+pub(crate) fn reflection_value<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    geometry: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
+    grey: bool,
+) -> V3<R> {
+    let reflects = geometry.is_reflection();
+    let geometry = geometry.or_normal_incidence(reflects);
+    let value = eval_reflection(material, params, &geometry, azimuths, grey).total();
+    V3::select(reflects, value, V3::splat(R::splat(0.0)))
+}
+
 /// The lobe-weighted `D`, `G` and `D·G` of one configuration.
 struct Lobes<R> {
     /// `Σ w_j D_n(m_j)`.

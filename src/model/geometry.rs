@@ -326,6 +326,12 @@ fn widen<R: Lanes>(w: V3<R>) -> V3<R::Wide> {
     V3::new(w.x.widen(), w.y.widen(), w.z.widen())
 }
 
+/// Each component rounded to f32.
+#[inline(always)]
+fn narrow<W: WideLanes>(w: V3<W>) -> V3<W::Narrow> {
+    V3::new(w.x.narrow(), w.y.narrow(), w.z.narrow())
+}
+
 /// `a·b`, plainly (with fused multiply–adds where the lanes have them).
 #[inline(always)]
 fn dot<W: WideLanes>(a: V3<W>, b: V3<W>) -> W {
@@ -362,19 +368,32 @@ fn cosine<W: WideLanes>(a: V3<W>, r_a: W, b: V3<W>, r_b: W) -> W {
     exact_dot(a, b) * (r_a * r_b)
 }
 
-/// The cosine of the angle between the valid directions `a` and `b`, bit for bit the one
-/// [`Geometry::from_directions`] gives for `n` and `v` (before the two-sided flip).
-#[inline]
+/// The unit vectors of the valid directions `n` and `v` (formed in f64 and rounded once, so
+/// that they do not depend on the lengths: scaling by a power of two changes no bit) and the
+/// cosine between them, bit for bit the `n·v` that [`Geometry::from_lanes`] gives (before the
+/// two-sided flip). The sampler's frame.
+#[inline(always)]
 #[must_use]
-pub fn cos_theta(a: Vec3, b: Vec3) -> f32 {
-    let (a, b) = (widen(V3::from(a)), widen(V3::from(b)));
-    let c = cosine(
-        a,
-        length_squared(a).recip_sqrt(),
-        b,
-        length_squared(b).recip_sqrt(),
+pub(crate) fn unit_normal_and_view<R: Lanes>(n: V3<R>, v: V3<R>) -> (V3<R>, V3<R>, R) {
+    let (n, v) = (widen(n), widen(v));
+    let (r_n, r_v) = (
+        length_squared(n).recip_sqrt(),
+        length_squared(v).recip_sqrt(),
     );
-    c.clamp(-1.0, 1.0) as f32
+    let cos_theta = cosine(n, r_n, v, r_v).clamp(-1.0, 1.0).narrow();
+    (narrow(scale(n, r_n)), narrow(scale(v, r_v)), cos_theta)
+}
+
+/// The unit vector along the valid tangent `t` made orthogonal to the unit normal `n` (in f64,
+/// rounded once): the `x` axis of the tangent frame ([`Azimuths::is_valid_tangent`] keeps its
+/// length away from 0).
+#[inline(always)]
+#[must_use]
+pub(crate) fn tangent_axis<R: Lanes>(n: V3<R>, t: V3<R>) -> V3<R> {
+    let (n, t) = (widen(n), widen(t));
+    let along = dot(n, t);
+    let x = V3::new(t.x - n.x * along, t.y - n.y * along, t.z - n.z * along);
+    narrow(scale(x, length_squared(x).recip_sqrt()))
 }
 
 /// `x²` in f64.
@@ -418,12 +437,12 @@ fn sin2<W: WideLanes>(cos_theta: W) -> W::Narrow {
 
 #[cfg(test)]
 mod tests {
-    use super::{Geometry, cos_theta};
+    use super::{Geometry, unit_normal_and_view};
     use glam::Vec3;
 
-    /// `cos_theta` is the geometry's `n·v`, bit for bit, at any lengths and angles.
+    /// The sampler's cosine is the geometry's `n·v`, bit for bit, at any lengths and angles.
     #[test]
-    fn cos_theta_is_the_geometrys_cosine() {
+    fn the_samplers_cosine_is_the_geometrys() {
         let mut x = 0x9E37_79B9u32;
         let mut next = || {
             x ^= x << 13;
@@ -439,11 +458,8 @@ mod tests {
                 continue;
             }
             let g = Geometry::from_directions(n, v, v, false);
-            assert_eq!(
-                cos_theta(n, v).to_bits(),
-                g.cos_theta_o.to_bits(),
-                "{n} {v}"
-            );
+            let (_, _, cos_theta) = unit_normal_and_view::<f32>(n.into(), v.into());
+            assert_eq!(cos_theta.to_bits(), g.cos_theta_o.to_bits(), "{n} {v}");
         }
     }
 }

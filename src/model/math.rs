@@ -1,6 +1,6 @@
 //! Small numerical helpers that keep the formulas one line long.
 
-use crate::lanes::{Lanes, polynomial};
+use crate::lanes::{Lanes, Memory, polynomial};
 
 /// `x²`.
 #[inline(always)]
@@ -117,4 +117,112 @@ pub fn ln_1p<R: Lanes>(x: R) -> R {
     let d = u - 1.0;
     // d = 0: x is below half an ulp of 1, and ln(1 + x) = x to f32 precision.
     R::select(d.eq(R::splat(0.0)), x, ln(u) * (x / d))
+}
+
+/// `(sin 2πu, cos 2πu)` for `u` in `[0, 1]`, within a few 1e-8: with `θ = π(u − ½)` in
+/// `[−π/2, π/2]`, `2πu = 2θ + π`, so `sin 2πu = −2 sin θ cos θ` and `cos 2πu = sin²θ − cos²θ`;
+/// `sin θ` and `cos θ` are their Taylor polynomials, whose first omitted terms are below 6e-8
+/// there. Branch-free (no range reduction beyond the shift), so that it vectorizes.
+#[inline(always)]
+#[must_use]
+pub fn sin_cos_turn<R: Lanes>(u: R) -> (R, R) {
+    let theta = (u - 0.5) * std::f32::consts::PI;
+    let t2 = theta * theta;
+    let sin = theta
+        * polynomial(
+            t2,
+            [
+                1.0,
+                -1.0 / 6.0,
+                1.0 / 120.0,
+                -1.0 / 5040.0,
+                1.0 / 362_880.0,
+                -1.0 / 39_916_800.0,
+            ],
+        );
+    let cos = polynomial(
+        t2,
+        [
+            1.0,
+            -0.5,
+            1.0 / 24.0,
+            -1.0 / 720.0,
+            1.0 / 40_320.0,
+            -1.0 / 3_628_800.0,
+            1.0 / 479_001_600.0,
+        ],
+    );
+    (-(sin * cos * 2.0), (sin - cos) * (sin + cos))
+}
+
+/// `arccos x` for `x` in `[0, 1]` within 7e-5 (Abramowitz & Stegun 4.4.45): a starting point,
+/// not a result.
+#[inline(always)]
+#[must_use]
+pub fn acos_estimate<R: Lanes>(x: R) -> R {
+    let root = (R::splat(1.0) - x).max(R::splat(0.0)).sqrt();
+    root * polynomial(x, [1.570_728_8, -0.212_114_4, 0.074_261, -0.018_729_3])
+}
+
+/// `erf(x)` for `x >= 0` from [`erfcx`]: `1 − e^{−x²} erfcx(x)`.
+#[inline(always)]
+#[must_use]
+pub fn erf<R: Lanes>(x: R) -> R {
+    R::splat(1.0) - exp(-(x * x)) * erfcx(x)
+}
+
+/// The inverse of `erf` on `[−1, 1]` (Giles 2010, "Approximating the erfinv function", its
+/// single-precision pair of polynomials, the tail's evaluated only when a lane needs it);
+/// `±∞` at `±1`.
+#[inline(always)]
+#[must_use]
+pub fn erf_inv<R: Memory>(x: R) -> R {
+    let one = R::splat(1.0);
+    let q = (one - x) * (one + x);
+    let inside = R::splat(0.0).lt(q);
+    // ln(1) = 0 in the lanes at ±1, whose result is the infinity below.
+    let w = -ln(R::select(inside, q, one));
+    let central = polynomial(
+        w - 2.5,
+        [
+            1.501_409_4,
+            0.246_640_73,
+            -4.177_681_6e-3,
+            -1.253_725e-3,
+            2.185_808_7e-4,
+            -4.391_506_5e-6,
+            -3.523_387_7e-6,
+            3.432_739_4e-7,
+            2.810_226_4e-8,
+        ],
+    );
+    let central_lanes = w.lt(R::splat(5.0));
+    if R::bits(!central_lanes) == 0 {
+        return R::select(inside, central * x, x * f32::INFINITY);
+    }
+    let tail = polynomial(
+        w.sqrt() - 3.0,
+        [
+            2.832_976_8,
+            1.001_674,
+            9.438_870_5e-3,
+            -7.622_461_3e-3,
+            5.739_507_7e-3,
+            -3.673_428_4e-3,
+            1.349_343_2e-3,
+            1.009_505_6e-4,
+            -2.002_142_6e-4,
+        ],
+    );
+    let p = R::select(central_lanes, central, tail);
+    R::select(inside, p * x, x * f32::INFINITY)
+}
+
+/// `x^y` for `x` in `[0, 1]` and `y > 0`, as `e^{y ln x}`; 0 at `x = 0`.
+#[inline(always)]
+#[must_use]
+pub fn pow_unit<R: Lanes>(x: R, y: R) -> R {
+    let positive = R::splat(0.0).lt(x);
+    let power = exp(ln(R::select(positive, x, R::splat(1.0))) * y);
+    R::select(positive, power, R::splat(0.0))
 }

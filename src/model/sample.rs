@@ -17,15 +17,28 @@
 //!
 //! [`pdf`] is the exact solid-angle density of [`sample`], lobe choices included. It integrates
 //! to the probability that a sample is valid (lands above the surface), not necessarily 1.
+//!
+//! Like the model, the sampler is written once over [`Lanes`]: the per-call functions run it on
+//! `f32`, the shading points' kernels on vectors. Its data-dependent branches are selects
+//! (both lobes are sampled, the lobe drawn picked per lane), `sin`, `cos`, `ln`, `exp` and the
+//! inverse error function are polynomials, and Jakob's Newton iteration runs until every lane
+//! has converged, a converged lane keeping its value, so that a lane's sample never depends on
+//! the others'.
 
 use super::anisotropy::Slopes;
 pub use super::enums::Lobe;
-use super::eval::{Params, eval_geometry, lobe_slopes};
-use super::geometry::{Azimuths, Geometry, cos_theta, is_valid_direction};
+use super::eval::{Params, lobe_slopes, reflection_value};
+use super::fresnel::is_grey;
+use super::geometry::{
+    Azimuths, Geometry, is_valid_direction, is_valid_lanes, tangent_axis, unit_normal_and_view,
+};
 use super::material::{Distribution, Masking, Material};
-use super::math::{FRAC_1_SQRT_PI, erfcx, sqr};
+use super::math::{
+    FRAC_1_SQRT_PI, acos_estimate, erf, erf_inv, exp, ln_1p, pow_unit, sin_cos_turn, sqr,
+};
+use crate::lanes::{Lanes, Memory, V3, polynomial};
 use glam::Vec3;
-use std::f32::consts::{FRAC_1_PI, TAU};
+use std::f32::consts::FRAC_1_PI;
 
 /// One sampled direction. `#[repr(C)]`: the layout of the C `cook_torrance_sample_result`.
 #[repr(C)]
@@ -45,48 +58,72 @@ pub struct Sample {
 #[inline]
 #[must_use]
 pub fn is_valid_u(u: [f32; 3]) -> bool {
-    u.iter().all(|x| (0.0..=1.0).contains(x))
+    is_valid_u_lanes(V3::new(u[0], u[1], u[2]))
 }
 
-/// Luminance weights of linear Rec. 709 RGB.
-const LUMINANCE: Vec3 = Vec3::new(0.2126, 0.7152, 0.0722);
+/// [`is_valid_u`] of each lane.
+#[inline(always)]
+#[must_use]
+pub(crate) fn is_valid_u_lanes<R: Lanes>(u: V3<R>) -> R::Mask {
+    let in_unit = |x: R| R::splat(0.0).le(x) & x.le(R::splat(1.0));
+    in_unit(u.x) & in_unit(u.y) & in_unit(u.z)
+}
 
 /// The probability of choosing the diffuse lobe at `v`, whose cosine with the normal is
 /// `cos_theta_o > 0`.
 #[must_use]
 pub fn diffuse_probability(material: &Material, cos_theta_o: f32) -> f32 {
-    let a_d = material.diffuse.dot(LUMINANCE);
-    let a_s = (material.specular
-        * material
-            .fresnel
-            .eval(cos_theta_o.min(1.0), material.eta, material.k))
-    .dot(LUMINANCE);
-    if a_d + a_s > 0.0 {
-        a_d / (a_d + a_s)
-    } else {
-        1.0
-    }
+    let grey = is_grey(material.eta, material.k);
+    diffuse_probability_lanes(material, &Params::of(material), cos_theta_o, grey)
+}
+
+/// [`diffuse_probability`] of each lane, with its parameters.
+#[inline(always)]
+fn diffuse_probability_lanes<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    cos_theta_o: R,
+    grey: bool,
+) -> R {
+    let one = R::splat(1.0);
+    let f = material.fresnel.eval_channels(
+        cos_theta_o.min(one),
+        R::splat(0.0),
+        material.eta,
+        material.k,
+        grey,
+    );
+    let a_d = luminance(params.diffuse);
+    let a_s = luminance(params.specular * f);
+    let sum = a_d + a_s;
+    R::select(R::splat(0.0).lt(sum), a_d / sum, one)
+}
+
+/// The luminance of linear Rec. 709 RGB.
+#[inline(always)]
+fn luminance<R: Lanes>(c: V3<R>) -> R {
+    c.x * 0.2126 + c.y * 0.7152 + c.z * 0.0722
 }
 
 /// Whether a specular lobe of `m` samples visible normals (else `D(h)(n·h)`).
+#[inline(always)]
 fn samples_visible_normals(material: &Material) -> bool {
     material.masking == Masking::Smith && material.distribution != Distribution::BlinnPhong
 }
 
 /// The density of half vector directions of one specular lobe of `slopes`.
-fn half_vector_pdf(material: &Material, slopes: &Slopes<f32>, g: &Geometry) -> f32 {
+#[inline(always)]
+fn half_vector_pdf<R: Lanes>(material: &Material, slopes: &Slopes<R>, g: &Geometry<R>) -> R {
     let d = material
         .distribution
         .d(slopes.m2_m, g.cos_theta_m, g.sin2_theta_m)
         * slopes.d_scale;
     if samples_visible_normals(material) {
         // D_v(h) = G1(v) max(0, v·h) D(h) / (n·v).
-        let g1 = 1.0
-            / (1.0
-                + material
-                    .distribution
-                    .lambda(slopes.m2_o, g.cos_theta_o, g.sin2_theta_o));
-        g1 * g.cos_theta_d * d / g.cos_theta_o
+        let lambda = material
+            .distribution
+            .lambda(slopes.m2_o, g.cos_theta_o, g.sin2_theta_o);
+        (lambda + 1.0).recip() * g.cos_theta_d * d / g.cos_theta_o
     } else {
         d * g.cos_theta_m
     }
@@ -97,7 +134,7 @@ fn half_vector_pdf(material: &Material, slopes: &Slopes<f32>, g: &Geometry) -> f
 #[must_use]
 pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
     match Geometry::new(n, l, v, material.two_sided()) {
-        Some(g) => pdf_geometry(material, &g, None),
+        Some(g) => pdf_of(material, &g, None),
         None => 0.0,
     }
 }
@@ -107,43 +144,63 @@ pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
 #[must_use]
 pub fn pdf_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> f32 {
     match Geometry::with_tangent(n, t, l, v, material.two_sided()) {
-        Some((g, azimuths)) => pdf_geometry(material, &g, Some(&azimuths)),
+        Some((g, azimuths)) => pdf_of(material, &g, Some(&azimuths)),
         None => 0.0,
     }
 }
 
-/// [`pdf`] of a geometry, anisotropic with `azimuths`.
-fn pdf_geometry(material: &Material, g: &Geometry, azimuths: Option<&Azimuths>) -> f32 {
-    if !(g.cos_theta_i > 0.0 && g.cos_theta_o > 0.0) {
-        return 0.0;
-    }
-    let p_d = diffuse_probability(material, g.cos_theta_o);
-    let diffuse = g.cos_theta_i * FRAC_1_PI;
-    let specular = if g.is_reflection() {
-        let w2 = material.weight2;
-        let [(m1_x, m1_y), (m2_x, m2_y)] = Params::of(material).lobe_roughnesses();
-        let mut p_h = (1.0 - w2) * half_vector_pdf(material, &lobe_slopes(m1_x, m1_y, azimuths), g);
-        if w2 > 0.0 {
-            p_h += w2 * half_vector_pdf(material, &lobe_slopes(m2_x, m2_y, azimuths), g);
-        }
-        // dω_h / dω_l = 1 / (4 v·h).
-        p_h / (4.0 * g.cos_theta_d)
-    } else {
-        0.0
-    };
-    let p = p_d * diffuse + (1.0 - p_d) * specular;
-    if p.is_finite() { p } else { 0.0 }
+/// [`pdf_lanes`] of one geometry with the material's own parameters.
+fn pdf_of(material: &Material, g: &Geometry, azimuths: Option<&Azimuths>) -> f32 {
+    let grey = is_grey(material.eta, material.k);
+    pdf_lanes(material, &Params::of(material), g, azimuths, grey)
 }
 
-/// An orthonormal frame around the unit vector `n` (Duff et al. 2017).
-fn frame(n: Vec3) -> (Vec3, Vec3) {
-    let sign = 1.0f32.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    (
-        Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
-        Vec3::new(b, sign + n.y * n.y * a, -n.y),
-    )
+/// [`pdf`] of a geometry per lane, with the parameters `params`, anisotropic with `azimuths`;
+/// `grey == is_grey(material.eta, material.k)`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn pdf_lanes<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    g: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
+    grey: bool,
+) -> R {
+    // The lanes below the surface compute with normal numbers, and get 0.
+    let cos_theta_o = R::select(is_above(g), g.cos_theta_o, R::splat(1.0));
+    let p_d = diffuse_probability_lanes(material, params, cos_theta_o, grey);
+    pdf_with(material, params, g, azimuths, p_d)
+}
+
+/// Whether `l` and `v` are above the surface.
+#[inline(always)]
+fn is_above<R: Lanes>(g: &Geometry<R>) -> R::Mask {
+    R::splat(0.0).lt(g.cos_theta_i) & R::splat(0.0).lt(g.cos_theta_o)
+}
+
+/// [`pdf_lanes`] with the diffuse probability `p_d` at `g.cos_theta_o`.
+#[inline(always)]
+fn pdf_with<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    g: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
+    p_d: R,
+) -> R {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let diffuse = g.cos_theta_i * FRAC_1_PI;
+    let reflects = g.is_reflection();
+    let h = g.or_normal_incidence(reflects);
+    let w2 = material.weight2;
+    let [(m1_x, m1_y), (m2_x, m2_y)] = params.lobe_roughnesses();
+    let mut p_h = half_vector_pdf(material, &lobe_slopes(m1_x, m1_y, azimuths), &h) * (1.0 - w2);
+    if w2 > 0.0 {
+        p_h = p_h + half_vector_pdf(material, &lobe_slopes(m2_x, m2_y, azimuths), &h) * w2;
+    }
+    // dω_h / dω_l = 1 / (4 v·h).
+    let specular = R::select(reflects, p_h / (h.cos_theta_d * 4.0), zero);
+    let p = p_d * diffuse + (one - p_d) * specular;
+    R::select(is_above(g) & p.lt(R::splat(f32::INFINITY)), p, zero)
 }
 
 /// Samples a direction `l` for view direction `v` and normal `n` (any lengths, any frame) with
@@ -166,256 +223,335 @@ pub fn sample_tangent(material: &Material, n: Vec3, t: Vec3, v: Vec3, u: [f32; 3
 
 /// [`sample`] with the tangent `t`, or in a frame of `n`'s own without.
 fn sample_in_frame(material: &Material, n: Vec3, t: Option<Vec3>, v: Vec3, u: [f32; 3]) -> Sample {
-    let failed = |n: Vec3, lobe| Sample {
-        l: n,
-        weight: Vec3::ZERO,
-        pdf: 0.0,
-        lobe,
-    };
     let valid_tangent = t.is_none_or(|t| is_valid_direction(t) && Azimuths::is_valid_tangent(n, t));
     if !(is_valid_direction(n) && is_valid_direction(v) && valid_tangent) {
-        return failed(Vec3::Z, Lobe::Diffuse);
+        return Sample {
+            l: Vec3::Z,
+            weight: Vec3::ZERO,
+            pdf: 0.0,
+            lobe: Lobe::Diffuse,
+        };
     }
-    // The cosine at v exactly as `pdf`'s geometry computes it (the same bits), so that the
-    // lobe probabilities agree; then the two-sided flip.
-    let cos_theta_o = cos_theta(n, v);
-    let flip = material.two_sided() && cos_theta_o < 0.0;
-    let (cos_theta_o, sign) = if flip {
-        (-cos_theta_o, -1.0)
+    let grey = is_grey(material.eta, material.k);
+    let s = sample_lanes::<f32>(
+        material,
+        &Params::of(material),
+        grey,
+        n.into(),
+        t.map(V3::from),
+        v.into(),
+        V3::new(u[0], u[1], u[2]),
+    );
+    Sample {
+        l: s.l.to_vec3(),
+        weight: s.weight.to_vec3(),
+        pdf: s.pdf,
+        lobe: if s.specular {
+            Lobe::Specular
+        } else {
+            Lobe::Diffuse
+        },
+    }
+}
+
+/// One sample per lane, as [`sample_lanes`] draws them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sampled<R: Lanes> {
+    /// [`Sample::l`].
+    pub l: V3<R>,
+    /// [`Sample::weight`].
+    pub weight: V3<R>,
+    /// [`Sample::pdf`].
+    pub pdf: R,
+    /// Drawn from the specular lobe ([`Sample::lobe`]).
+    pub specular: R::Mask,
+}
+
+/// [`sample_tangent`] (with `t`) or [`sample`] of each lane, for valid directions `n`, `v`,
+/// `t` (not parallel to `n`) and numbers `u`, with the parameters `params`; `grey ==
+/// is_grey(material.eta, material.k)`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn sample_lanes<R: Memory>(
+    material: &Material,
+    params: &Params<R>,
+    grey: bool,
+    n: V3<R>,
+    t: Option<V3<R>>,
+    v: V3<R>,
+    u: V3<R>,
+) -> Sampled<R> {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let two_sided = material.two_sided();
+    // The cosine at v exactly as the geometry of `pdf` computes it (the same bits), so that
+    // the lobe probabilities agree; then the two-sided flip.
+    let (n_hat, v_hat, cos_theta_o) = unit_normal_and_view(n, v);
+    let (n_hat, cos_theta_o) = if two_sided {
+        let flip = cos_theta_o.lt(zero);
+        (
+            V3::select(flip, n_hat.scale(-one), n_hat),
+            R::select(flip, -cos_theta_o, cos_theta_o),
+        )
     } else {
-        (cos_theta_o, 1.0)
+        (n_hat, cos_theta_o)
     };
-    // Unit vectors from f64, where every f32 vector's length is representable: the frame does
-    // not depend on the lengths of n and v (scaling them by a power of two changes no bit).
-    let (n_hat, v_hat) = (sign * unit(n), unit(v));
-    if cos_theta_o <= 0.0 {
-        return failed(n_hat, Lobe::Diffuse);
-    }
+    let sees = zero.lt(cos_theta_o);
     let (x, y) = match t {
-        Some(t) => tangent_frame(n_hat, t),
+        Some(t) => {
+            let x = tangent_axis(n_hat, t);
+            (x, cross(n_hat, x))
+        }
         None => frame(n_hat),
     };
-    let wo = Vec3::new(x.dot(v_hat), y.dot(v_hat), cos_theta_o);
-    let p_d = diffuse_probability(material, cos_theta_o);
+    // A lane whose v is below the surface samples normal incidence in between, and fails.
+    let normal_incidence = V3::new(zero, zero, one);
+    let wo = V3::select(
+        sees,
+        V3::new(dot(x, v_hat), dot(y, v_hat), cos_theta_o),
+        normal_incidence,
+    );
+    let p_d = diffuse_probability_lanes(material, params, wo.z, grey);
     // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with p_d = 1 included).
-    let choose_diffuse = p_d >= 1.0 || (p_d > 0.0 && u[0] < p_d);
-    let (wi, lobe) = if choose_diffuse {
-        (cosine_hemisphere(u[1], u[2]), Lobe::Diffuse)
+    let choose_diffuse = one.le(p_d) | (zero.lt(p_d) & u.x.lt(p_d));
+    // Each lobe is drawn when a lane chose it (every lane of a vector may have chosen one).
+    let diffuse_wi = if R::bits(choose_diffuse) != 0 {
+        cosine_hemisphere(u.y, u.z)
     } else {
-        let u0 = (u[0] - p_d) / (1.0 - p_d);
-        let w2 = material.weight2;
-        let second = w2 >= 1.0 || (w2 > 0.0 && u0 >= 1.0 - w2);
-        let lobes = Params::of(material).lobe_roughnesses();
-        let (m_x, m_y) = lobes[usize::from(second)];
-        let (m_x, m_y) = (
-            Material::evaluated_roughness(m_x),
-            // Without a tangent every lobe is isotropic.
-            Material::evaluated_roughness(if t.is_some() { m_y } else { m_x }),
-        );
-        let wm = if samples_visible_normals(material) {
-            visible_normal(material.distribution, m_x, m_y, wo, u[1], u[2])
-        } else {
-            normal(material.distribution, m_x, m_y, u[1], u[2])
-        };
-        (2.0 * wo.dot(wm) * wm - wo, Lobe::Specular)
+        normal_incidence
     };
-    if wi.z.is_nan() || wi.z <= 0.0 {
-        return failed(n_hat, lobe);
-    }
-    let l = (x * wi.x + y * wi.y + n_hat * wi.z).normalize();
-    let two_sided = material.two_sided();
-    let geometry = match t {
-        Some(t) => Geometry::with_tangent(n, t, l, v, two_sided).map(|(g, a)| (g, Some(a))),
-        None => Geometry::new(n, l, v, two_sided).map(|g| (g, None)),
+    // u0 rescaled to the specular lobe (any number where p_d = 1: the lobe is not drawn).
+    let u0 = (u.x - p_d) / R::select(p_d.lt(one), one - p_d, one);
+    let w2 = material.weight2;
+    let [first, second] = params.lobe_roughnesses();
+    let (m_x, m_y) = if w2 >= 1.0 {
+        second
+    } else if w2 > 0.0 {
+        let is_second = R::splat(1.0 - w2).le(u0);
+        (
+            R::select(is_second, second.0, first.0),
+            R::select(is_second, second.1, first.1),
+        )
+    } else {
+        first
     };
-    let Some((geometry, azimuths)) = geometry else {
-        return failed(n_hat, lobe);
+    let m_x = Material::evaluated_roughness(m_x);
+    // Without a tangent every lobe is isotropic.
+    let m_y = match t {
+        Some(_) => Material::evaluated_roughness(m_y),
+        None => m_x,
+    };
+    let wm = if R::bits(!choose_diffuse) == 0 {
+        normal_incidence
+    } else if samples_visible_normals(material) {
+        visible_normal(material.distribution, m_x, m_y, wo, u.y, u.z)
+    } else {
+        normal(material.distribution, m_x, m_y, u.y, u.z)
+    };
+    let specular_wi = wm.scale(dot(wo, wm) * 2.0) + wo.scale(-one);
+    let wi = V3::select(choose_diffuse, diffuse_wi, specular_wi);
+    let l = normalize(x.scale(wi.x) + y.scale(wi.y) + n_hat.scale(wi.z));
+    // Below the surface (NaN included) or no direction: failed; such lanes go on with n̂.
+    let drawn = sees & zero.lt(wi.z) & is_valid_lanes(l);
+    let l = V3::select(drawn, l, n_hat);
+    let (geometry, azimuths) = match t {
+        Some(t) => {
+            let (g, a) = Geometry::with_tangent_lanes(n, t, l, v, two_sided);
+            (g, Some(a))
+        }
+        None => (Geometry::from_lanes(n, l, v, two_sided), None),
     };
     let azimuths = azimuths.as_ref();
-    let p = pdf_geometry(material, &geometry, azimuths);
-    if p.is_nan() || p <= 0.0 {
-        return failed(n_hat, lobe);
-    }
-    let value = eval_geometry(material, &geometry, azimuths).total();
-    let weight = (value / p).min(Vec3::splat(f32::MAX));
-    Sample {
-        l,
-        weight,
-        pdf: p,
-        lobe,
+    // The geometry's n·v is the cosine of p_d (the same bits) wherever the sample is drawn.
+    let pdf = pdf_with(material, params, &geometry, azimuths, p_d);
+    let ok = drawn & zero.lt(pdf);
+    let value = reflection_value(material, params, &geometry, azimuths, grey);
+    let p = R::select(ok, pdf, one);
+    let weight = V3::new(value.x / p, value.y / p, value.z / p).min(R::splat(f32::MAX));
+    let none = V3::splat(zero);
+    Sampled {
+        l: V3::select(ok, l, n_hat),
+        weight: V3::select(ok, weight, none),
+        pdf: R::select(ok, pdf, zero),
+        specular: sees & !choose_diffuse,
     }
 }
 
-/// `w / |w|`, formed in f64.
-fn unit(w: Vec3) -> Vec3 {
-    w.as_dvec3().normalize().as_vec3()
+/// An orthonormal frame around the unit vector `n` (Duff et al. 2017).
+#[inline(always)]
+fn frame<R: Lanes>(n: V3<R>) -> (V3<R>, V3<R>) {
+    let one = R::splat(1.0);
+    let sign = R::select(n.z.lt(R::splat(0.0)), -one, one);
+    let a = -(sign + n.z).recip();
+    let b = n.x * n.y * a;
+    (
+        V3::new(sign * n.x * n.x * a + 1.0, sign * b, -(sign * n.x)),
+        V3::new(b, n.y * n.y * a + sign, -n.y),
+    )
 }
 
-/// The frame `(x, y)` of the unit `n` and the tangent `t`: `x` is `t` made orthogonal to `n`
-/// (in f64) and normalized, `y = n × x`.
-fn tangent_frame(n: Vec3, t: Vec3) -> (Vec3, Vec3) {
-    let (n64, t64) = (n.as_dvec3(), t.as_dvec3());
-    let x = (t64 - n64 * n64.dot(t64)).normalize().as_vec3();
-    (x, n.cross(x))
+/// `a·b` in f32.
+#[inline(always)]
+fn dot<R: Lanes>(a: V3<R>, b: V3<R>) -> R {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `a × b` in f32.
+#[inline(always)]
+fn cross<R: Lanes>(a: V3<R>, b: V3<R>) -> V3<R> {
+    V3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
+}
+
+/// `w / |w|` in f32.
+#[inline(always)]
+fn normalize<R: Lanes>(w: V3<R>) -> V3<R> {
+    w.scale(dot(w, w).sqrt().recip())
 }
 
 /// A cosine-distributed direction about `z`.
-fn cosine_hemisphere(u1: f32, u2: f32) -> Vec3 {
+#[inline(always)]
+fn cosine_hemisphere<R: Lanes>(u1: R, u2: R) -> V3<R> {
     let r = u1.sqrt();
-    let (s, c) = (TAU * u2).sin_cos();
-    Vec3::new(r * c, r * s, (1.0 - u1).max(0.0).sqrt())
+    let (s, c) = sin_cos_turn(u2);
+    let z = (R::splat(1.0) - u1).max(R::splat(0.0)).sqrt();
+    V3::new(r * c, r * s, z)
 }
 
 /// A micro-normal distributed as `D(h)(n·h)` about `z`, for the roughness `m_x` along `x` and
 /// `m_y` along `y` (Blinn–Phong: isotropic of `m_x`).
-fn normal(d: Distribution, m_x: f32, m_y: f32, u1: f32, u2: f32) -> Vec3 {
-    let phi = TAU * u2;
+#[inline(always)]
+fn normal<R: Lanes>(d: Distribution, m_x: R, m_y: R, u1: R, u2: R) -> V3<R> {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let (s, c) = sin_cos_turn(u2);
     // tan²θ of roughness 1: −ln(1 − u1) and u1/(1 − u1); u1 = 1 gives the horizon.
     let tan2_theta = match d {
-        Distribution::Beckmann => -(-u1).ln_1p(),
-        Distribution::Ggx => u1 / (1.0 - u1),
+        Distribution::Beckmann => {
+            let below = u1.lt(one);
+            R::select(
+                below,
+                -ln_1p(-R::select(below, u1, zero)),
+                R::splat(f32::INFINITY),
+            )
+        }
+        Distribution::Ggx => u1 / (one - u1),
         // cos^(e+1)θ sinθ: cos θ = u1^(1/(e+2)).
         Distribution::BlinnPhong => {
             let e = super::distribution::blinn_phong_exponent(sqr(m_x));
-            return spherical(u1.powf(1.0 / (e + 2.0)), phi);
+            let cos_theta = pow_unit(u1, (e + 2.0).recip());
+            let sin_theta = (one - sqr(cos_theta)).max(zero).sqrt();
+            return V3::new(sin_theta * c, sin_theta * s, cos_theta);
         }
     };
     // The slope of roughness 1, stretched by (m_x, m_y) (Heitz 2014, §5.3).
     let tan_theta = tan2_theta.sqrt();
-    let (s, c) = phi.sin_cos();
-    Vec3::new(m_x * tan_theta * c, m_y * tan_theta * s, 1.0).normalize()
-}
-
-/// The unit vector with `cos θ` and azimuth `phi` about `z`.
-fn spherical(cos_theta: f32, phi: f32) -> Vec3 {
-    let sin_theta = (1.0 - sqr(cos_theta)).max(0.0).sqrt();
-    let (s, c) = phi.sin_cos();
-    Vec3::new(sin_theta * c, sin_theta * s, cos_theta)
+    normalize(V3::new(m_x * tan_theta * c, m_y * tan_theta * s, one))
 }
 
 /// A micro-normal distributed as the visible normals seen from `wo` (local frame, `wo.z > 0`),
 /// for the roughness `m_x` along `x` and `m_y` along `y`.
-fn visible_normal(d: Distribution, m_x: f32, m_y: f32, wo: Vec3, u1: f32, u2: f32) -> Vec3 {
+#[inline(always)]
+fn visible_normal<R: Memory>(d: Distribution, m_x: R, m_y: R, wo: V3<R>, u1: R, u2: R) -> V3<R> {
+    let one = R::splat(1.0);
     // Stretch to the configuration of roughness 1, sample there, unstretch.
-    let stretched = Vec3::new(m_x * wo.x, m_y * wo.y, wo.z).normalize();
+    let stretched = normalize(V3::new(m_x * wo.x, m_y * wo.y, wo.z));
     let wm = match d {
         Distribution::Ggx => ggx_visible_normal_unit(stretched, u1, u2),
         _ => {
             let (sx, sy) = beckmann_visible_slope_unit(stretched, u1, u2);
-            Vec3::new(-sx, -sy, 1.0).normalize()
+            normalize(V3::new(-sx, -sy, one))
         }
     };
-    Vec3::new(m_x * wm.x, m_y * wm.y, wm.z.max(1e-6)).normalize()
+    normalize(V3::new(m_x * wm.x, m_y * wm.y, wm.z.max(R::splat(1e-6))))
+}
+
+/// `(x, y) / |(x, y)|`, or `(1, 0)` for `(0, 0)`: the cosine and sine of an azimuth.
+#[inline(always)]
+fn azimuth<R: Lanes>(x: R, y: R) -> (R, R) {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let len2 = sqr(x) + sqr(y);
+    let has_azimuth = zero.lt(len2);
+    let len = R::select(has_azimuth, len2, one).sqrt();
+    (
+        R::select(has_azimuth, x / len, one),
+        R::select(has_azimuth, y / len, zero),
+    )
 }
 
 /// Heitz 2018: a visible normal of GGX with α = 1 seen from the unit `wo`.
-fn ggx_visible_normal_unit(wo: Vec3, u1: f32, u2: f32) -> Vec3 {
-    let len2 = sqr(wo.x) + sqr(wo.y);
-    let t1 = if len2 > 0.0 {
-        Vec3::new(-wo.y, wo.x, 0.0) / len2.sqrt()
-    } else {
-        Vec3::X
-    };
-    let t2 = wo.cross(t1);
+#[inline(always)]
+fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, u2: R) -> V3<R> {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let (cos_phi, sin_phi) = azimuth(wo.x, wo.y);
+    let t1 = V3::new(-sin_phi, cos_phi, zero);
+    let t2 = cross(wo, t1);
     let radius = u1.sqrt();
-    let (s, c) = (TAU * u2).sin_cos();
+    let (s, c) = sin_cos_turn(u2);
     let p1 = radius * c;
-    let blend = 0.5 * (1.0 + wo.z);
-    let p2 = (1.0 - blend) * (1.0 - sqr(p1)).max(0.0).sqrt() + blend * radius * s;
-    let p3 = (1.0 - sqr(p1) - sqr(p2)).max(0.0).sqrt();
-    p1 * t1 + p2 * t2 + p3 * wo
+    let blend = (wo.z + 1.0) * 0.5;
+    let p2 = (one - blend) * (one - sqr(p1)).max(zero).sqrt() + blend * radius * s;
+    let p3 = (one - sqr(p1) - sqr(p2)).max(zero).sqrt();
+    t1.scale(p1) + t2.scale(p2) + wo.scale(p3)
 }
 
 /// Jakob 2014: a visible slope of Beckmann with α = 1 seen from the unit `wo`, rotated into the
 /// frame of `wo`'s azimuth. Newton–bisection inversion of the slope CDF in the `erf` domain.
-fn beckmann_visible_slope_unit(wo: Vec3, u1: f32, u2: f32) -> (f32, f32) {
-    let (sx, sy) = if wo.z > 0.99999 {
-        // Normal incidence: the visible slopes are the slopes, a 2-D Gaussian.
-        let r = (-(-u1).ln_1p()).sqrt();
-        let (s, c) = (TAU * u2).sin_cos();
-        (r * c, r * s)
+#[inline(always)]
+fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R) -> (R, R) {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let (s, c) = sin_cos_turn(u2);
+    // Normal incidence: the visible slopes are the slopes, a 2-D Gaussian.
+    let at_normal = R::splat(0.99999).lt(wo.z);
+    let below = u1.lt(one);
+    let r = if R::bits(at_normal) == 0 {
+        zero
     } else {
-        let sin_theta = (1.0 - sqr(wo.z)).max(0.0).sqrt();
-        let tan_theta = sin_theta / wo.z;
-        let cot_theta = wo.z / sin_theta;
-        let theta = wo.z.acos();
-        let (mut a, mut c) = (-1.0f32, erf(cot_theta));
-        let fit = 1.0 + theta * (-0.876 + theta * (0.4265 - 0.0594 * theta));
-        let mut b = c - (1.0 + c) * (1.0 - u1).powf(fit);
-        let normalization = 1.0 / (1.0 + c + FRAC_1_SQRT_PI * tan_theta * (-sqr(cot_theta)).exp());
-        for _ in 0..10 {
-            // Keep b inside the bracket; also catches a NaN.
-            if !(b >= a && b <= c) {
-                b = 0.5 * (a + c);
-            }
-            let x = erf_inv(b);
-            let value =
-                normalization * (1.0 + b + FRAC_1_SQRT_PI * tan_theta * (-sqr(x)).exp()) - u1;
-            let derivative = normalization * (1.0 - x * tan_theta);
-            if value.abs() < 1e-6 {
-                break;
-            }
-            if value > 0.0 {
-                c = b;
-            } else {
-                a = b;
-            }
-            b -= value / derivative;
-        }
-        (erf_inv(b), erf_inv(2.0 * u2.clamp(1e-6, 1.0 - 1e-6) - 1.0))
+        R::select(
+            below,
+            -ln_1p(-R::select(below, u1, zero)),
+            R::splat(f32::INFINITY),
+        )
+        .sqrt()
     };
+    // Elsewhere: the lanes at normal incidence compute at 60° in between.
+    let cos_theta = R::select(at_normal, R::splat(0.5), wo.z);
+    let sin_theta = (one - sqr(cos_theta)).max(zero).sqrt();
+    let tan_theta = sin_theta / cos_theta;
+    let cot_theta = cos_theta / sin_theta;
+    let theta = acos_estimate(cos_theta);
+    let (mut a, mut c_max) = (-one, erf(cot_theta));
+    let fit = polynomial(theta, [1.0, -0.876, 0.4265, -0.0594]);
+    let mut b = c_max - (one + c_max) * pow_unit(one - u1, fit);
+    let tan_theta_pi = tan_theta * FRAC_1_SQRT_PI;
+    let normalization = (one + c_max + tan_theta_pi * exp(-sqr(cot_theta))).recip();
+    let mut done = at_normal;
+    // An opaque count: ten copies of the step unrolled would bloat every kernel.
+    for _ in 0..std::hint::black_box(10) {
+        // Keep b inside the bracket; also catches a NaN.
+        let inside = a.le(b) & b.le(c_max);
+        b = R::select(inside, b, (a + c_max) * 0.5);
+        let x = erf_inv(b);
+        let value = normalization * (one + b + tan_theta_pi * exp(-sqr(x))) - u1;
+        let derivative = normalization * (one - x * tan_theta);
+        done = done | value.abs().lt(R::splat(1e-6));
+        if R::bits(!done) == 0 {
+            break;
+        }
+        // A converged lane keeps its b (and its bracket).
+        let high = zero.lt(value) & !done;
+        let low = !zero.lt(value) & !done;
+        c_max = R::select(high, b, c_max);
+        a = R::select(low, b, a);
+        b = R::select(done, b, b - value / derivative);
+    }
+    let y = erf_inv(u2.clamp(1e-6, 1.0 - 1e-6) * 2.0 - 1.0);
+    let (sx, sy) = (
+        R::select(at_normal, r * c, erf_inv(b)),
+        R::select(at_normal, r * s, y),
+    );
     // Rotate by the azimuth of wo.
-    let len = (sqr(wo.x) + sqr(wo.y)).sqrt();
-    let (cos_phi, sin_phi) = if len > 0.0 {
-        (wo.x / len, wo.y / len)
-    } else {
-        (1.0, 0.0)
-    };
+    let (cos_phi, sin_phi) = azimuth(wo.x, wo.y);
     (cos_phi * sx - sin_phi * sy, sin_phi * sx + cos_phi * sy)
-}
-
-/// `erf(x)` from [`erfcx`]: `1 − e^{−x²} erfcx(|x|)`, odd.
-fn erf(x: f32) -> f32 {
-    let a = x.abs();
-    (1.0 - (-a * a).exp() * erfcx(a)).copysign(x)
-}
-
-/// The inverse of `erf` on (−1, 1) (Giles 2010, "Approximating the erfinv function", the
-/// single-precision branch pair); ±∞ at ±1.
-fn erf_inv(x: f32) -> f32 {
-    let w = -((1.0 - x) * (1.0 + x)).ln();
-    let p = if w < 5.0 {
-        let w = w - 2.5;
-        let mut p = 2.810_226_4e-8;
-        for c in [
-            3.432_739_4e-7,
-            -3.523_387_7e-6,
-            -4.391_506_5e-6,
-            2.185_808_7e-4,
-            -1.253_725e-3,
-            -4.177_681_6e-3,
-            0.246_640_73,
-            1.501_409_4,
-        ] {
-            p = c + p * w;
-        }
-        p
-    } else {
-        let w = w.sqrt() - 3.0;
-        let mut p = -2.002_142_6e-4;
-        for c in [
-            1.009_505_6e-4,
-            1.349_343_2e-3,
-            -3.673_428_4e-3,
-            5.739_507_7e-3,
-            -7.622_461_3e-3,
-            9.438_870_5e-3,
-            1.001_674,
-            2.832_976_8,
-        ] {
-            p = c + p * w;
-        }
-        p
-    };
-    p * x
 }
