@@ -3,7 +3,10 @@
 //! material (the form's factors and whether the index is grey are decided once per batch) —
 //! and compiled for three instruction sets: baseline x86-64 (one
 //! element at a time, `f32`), AVX2 + FMA (8 lanes) and AVX-512 (16 lanes), with explicit
-//! intrinsics. The path is chosen once per process ([`active`]).
+//! intrinsics. The path is chosen once per process ([`active`]). The shading points' packet
+//! kernels ([`Packet`]) evaluate likewise; their sampling kernels, which hold the sampler, the
+//! density and the model, are compiled per distribution × masking for AVX2 alone (see
+//! `ANY_FRESNEL`).
 //!
 //! Each vector of elements is first tested for the lanes that may reflect (a conservative sign
 //! test of `n·l` and `n·v`, `may_reflect`); when most may, it is evaluated at once, else it is
@@ -383,7 +386,8 @@ struct Batches;
 /// The kernels of [`PacketKernel`] that evaluate (`S` false) or sample (`S` true).
 struct Packets<const S: bool>;
 
-/// Implements [`Family`] for `$family` with the entry points `$portable`, `$avx2`, `$avx512`.
+/// Implements [`Family`] for `$family`: `$pick` gives the entry point of `D`, `G`, `F` on the
+/// instruction set `$isa`.
 macro_rules! family {
     ($family:ty, $entry:ty, |$isa:ident| $pick:expr) => {
         impl Family for $family {
