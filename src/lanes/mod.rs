@@ -287,6 +287,27 @@ impl<R: Lanes> V3<R> {
     }
 }
 
+impl<T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T>> V3<T> {
+    /// `a·b` summed plainly, without fused operations: the same bits on every path (f32 or
+    /// f64 lanes, with or without FMA).
+    #[inline(always)]
+    #[must_use]
+    pub fn dot_unfused(self, o: Self) -> T {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// `a × b`.
+    #[inline(always)]
+    #[must_use]
+    pub fn cross(self, o: Self) -> Self {
+        Self::new(
+            self.y * o.z - self.z * o.y,
+            self.z * o.x - self.x * o.z,
+            self.x * o.y - self.y * o.x,
+        )
+    }
+}
+
 impl V3<f32> {
     /// The `glam` vector.
     #[inline(always)]

@@ -157,7 +157,7 @@ impl<R: Lanes> Geometry<R> {
         // (l̂·v̂ itself needs no exact sum: neither branch below cancels on it.)
         let r_lv = r_l * r_v;
         let cos_theta_lv = dot(l, v) * r_lv;
-        let sin2_theta_lv = length_squared(cross(l, v)) * (r_lv * r_lv);
+        let sin2_theta_lv = length_squared(l.cross(v)) * (r_lv * r_lv);
         let one_minus_lv = splat(1.0) - cos_theta_lv;
         // 1/(1 − l̂·v̂) as the square of a reciprocal square root: no division.
         let recip_one_minus_lv = sqr64(one_minus_lv.max(splat(1.0)).recip_sqrt());
@@ -268,8 +268,12 @@ impl<R: Lanes> Azimuths<R> {
     pub fn is_valid_tangent_lanes(n: V3<R>, t: V3<R>) -> R::Mask {
         let (n, t) = (widen(n), widen(t));
         let splat = <R::Wide as WideLanes>::splat;
-        let bound = splat(f64::from(Azimuths::MIN_SIN2_THETA_T)) * sum_of_squares(n);
-        let parallel = sum_of_squares(cross(n, t)).lt(bound * sum_of_squares(t));
+        // Unfused, so that every path compares the same bits.
+        let bound = splat(f64::from(Azimuths::MIN_SIN2_THETA_T)) * n.dot_unfused(n);
+        let n_cross_t = n.cross(t);
+        let parallel = n_cross_t
+            .dot_unfused(n_cross_t)
+            .lt(bound * t.dot_unfused(t));
         // The mask of f64 lanes reaches the f32 lanes through a value.
         let parallel = R::Wide::select(parallel, splat(1.0), splat(0.0)).narrow();
         parallel.eq(R::splat(0.0))
@@ -281,8 +285,8 @@ impl<R: Lanes> Azimuths<R> {
         let t = scale(t, length_squared(t).recip_sqrt());
         // y = n̂ × t̂ and x = y × n̂ both have the length sin θ_t: a direction's components
         // along them are its components in the frame scaled alike, which a ratio ignores.
-        let y = cross(n, t);
-        let x = cross(y, n);
+        let y = n.cross(t);
+        let x = y.cross(n);
         let [cos2_phi_i, sin2_phi_i] = azimuth(dot(l, x), dot(l, y));
         let [cos2_phi_o, sin2_phi_o] = azimuth(dot(v, x), dot(v, y));
         // The half vector l̂ + v̂, unnormalized.
@@ -342,23 +346,6 @@ fn dot<W: WideLanes>(a: V3<W>, b: V3<W>) -> W {
 #[inline(always)]
 fn length_squared<W: WideLanes>(a: V3<W>) -> W {
     dot(a, a)
-}
-
-/// `|a|²` without fused operations: the same bits on every path, for a comparison that must
-/// agree between them.
-#[inline(always)]
-fn sum_of_squares<W: WideLanes>(a: V3<W>) -> W {
-    a.x * a.x + a.y * a.y + a.z * a.z
-}
-
-/// `a × b`.
-#[inline(always)]
-fn cross<W: WideLanes>(a: V3<W>, b: V3<W>) -> V3<W> {
-    V3::new(
-        a.y * b.z - a.z * b.y,
-        a.z * b.x - a.x * b.z,
-        a.x * b.y - a.y * b.x,
-    )
 }
 
 /// The cosine of the angle between `a` and `b`, whose reciprocal lengths are `r_a` and `r_b`:

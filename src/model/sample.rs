@@ -299,7 +299,7 @@ pub(crate) fn sample_lanes<R: Memory>(
     let (x, y) = match t {
         Some(t) => {
             let x = tangent_axis(n_hat, t);
-            (x, cross(n_hat, x))
+            (x, n_hat.cross(x))
         }
         None => frame(n_hat),
     };
@@ -307,7 +307,7 @@ pub(crate) fn sample_lanes<R: Memory>(
     let normal_incidence = V3::new(zero, zero, one);
     let wo = V3::select(
         sees,
-        V3::new(dot(x, v_hat), dot(y, v_hat), cos_theta_o),
+        V3::new(x.dot_unfused(v_hat), y.dot_unfused(v_hat), cos_theta_o),
         normal_incidence,
     );
     let p_d = diffuse_probability_lanes(material, params, wo.z, grey);
@@ -347,7 +347,7 @@ pub(crate) fn sample_lanes<R: Memory>(
     } else {
         normal(material.distribution, m_x, m_y, u.y, u.z)
     };
-    let specular_wi = wm.scale(dot(wo, wm) * 2.0) + wo.scale(-one);
+    let specular_wi = wm.scale(wo.dot_unfused(wm) * 2.0) + wo.scale(-one);
     let wi = V3::select(choose_diffuse, diffuse_wi, specular_wi);
     let l = normalize(x.scale(wi.x) + y.scale(wi.y) + n_hat.scale(wi.z));
     // Below the surface (NaN included) or no direction: failed; such lanes go on with n̂.
@@ -389,26 +389,10 @@ fn frame<R: Lanes>(n: V3<R>) -> (V3<R>, V3<R>) {
     )
 }
 
-/// `a·b` in f32.
-#[inline(always)]
-fn dot<R: Lanes>(a: V3<R>, b: V3<R>) -> R {
-    a.x * b.x + a.y * b.y + a.z * b.z
-}
-
-/// `a × b` in f32.
-#[inline(always)]
-fn cross<R: Lanes>(a: V3<R>, b: V3<R>) -> V3<R> {
-    V3::new(
-        a.y * b.z - a.z * b.y,
-        a.z * b.x - a.x * b.z,
-        a.x * b.y - a.y * b.x,
-    )
-}
-
 /// `w / |w|` in f32.
 #[inline(always)]
 fn normalize<R: Lanes>(w: V3<R>) -> V3<R> {
-    w.scale(dot(w, w).sqrt().recip())
+    w.scale(w.dot_unfused(w).sqrt().recip())
 }
 
 /// A cosine-distributed direction about `z`.
@@ -486,7 +470,7 @@ fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, u2: R) -> V3<R> {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
     let (cos_phi, sin_phi) = azimuth(wo.x, wo.y);
     let t1 = V3::new(-sin_phi, cos_phi, zero);
-    let t2 = cross(wo, t1);
+    let t2 = wo.cross(t1);
     let radius = u1.sqrt();
     let (s, c) = sin_cos_turn(u2);
     let p1 = radius * c;
