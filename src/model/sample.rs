@@ -313,9 +313,11 @@ pub(crate) fn sample_lanes<R: Memory>(
     let p_d = diffuse_probability_lanes(material, params, wo.z, grey);
     // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with p_d = 1 included).
     let choose_diffuse = one.le(p_d) | (zero.lt(p_d) & u.x.lt(p_d));
+    // The azimuth 2πu2, shared by the two lobes.
+    let turn = sin_cos_turn(u.z);
     // Each lobe is drawn when a lane chose it (every lane of a vector may have chosen one).
     let diffuse_wi = if R::bits(choose_diffuse) != 0 {
-        cosine_hemisphere(u.y, u.z)
+        cosine_hemisphere(u.y, turn)
     } else {
         normal_incidence
     };
@@ -343,9 +345,9 @@ pub(crate) fn sample_lanes<R: Memory>(
     let wm = if R::bits(!choose_diffuse) == 0 {
         normal_incidence
     } else if samples_visible_normals(material) {
-        visible_normal(material.distribution, m_x, m_y, wo, u.y, u.z)
+        visible_normal(material.distribution, m_x, m_y, wo, u.y, u.z, turn)
     } else {
-        normal(material.distribution, m_x, m_y, u.y, u.z)
+        normal(material.distribution, m_x, m_y, u.y, turn)
     };
     let specular_wi = wm.scale(wo.dot_unfused(wm) * 2.0) + wo.scale(-one);
     let wi = V3::select(choose_diffuse, diffuse_wi, specular_wi);
@@ -395,21 +397,19 @@ fn normalize<R: Lanes>(w: V3<R>) -> V3<R> {
     w.scale(w.dot_unfused(w).sqrt().recip())
 }
 
-/// A cosine-distributed direction about `z`.
+/// A cosine-distributed direction about `z`, of azimuth `(s, c) = sin_cos_turn(u2)`.
 #[inline(always)]
-fn cosine_hemisphere<R: Lanes>(u1: R, u2: R) -> V3<R> {
+fn cosine_hemisphere<R: Lanes>(u1: R, (s, c): (R, R)) -> V3<R> {
     let r = u1.sqrt();
-    let (s, c) = sin_cos_turn(u2);
     let z = (R::splat(1.0) - u1).max(R::splat(0.0)).sqrt();
     V3::new(r * c, r * s, z)
 }
 
 /// A micro-normal distributed as `D(h)(n·h)` about `z`, for the roughness `m_x` along `x` and
-/// `m_y` along `y` (Blinn–Phong: isotropic of `m_x`).
+/// `m_y` along `y` (Blinn–Phong: isotropic of `m_x`), of azimuth `(s, c) = sin_cos_turn(u2)`.
 #[inline(always)]
-fn normal<R: Lanes>(d: Distribution, m_x: R, m_y: R, u1: R, u2: R) -> V3<R> {
+fn normal<R: Lanes>(d: Distribution, m_x: R, m_y: R, u1: R, (s, c): (R, R)) -> V3<R> {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
-    let (s, c) = sin_cos_turn(u2);
     // tan²θ of roughness 1: −ln(1 − u1) and u1/(1 − u1); u1 = 1 gives the horizon.
     let tan2_theta = match d {
         Distribution::Beckmann => {
@@ -435,16 +435,24 @@ fn normal<R: Lanes>(d: Distribution, m_x: R, m_y: R, u1: R, u2: R) -> V3<R> {
 }
 
 /// A micro-normal distributed as the visible normals seen from `wo` (local frame, `wo.z > 0`),
-/// for the roughness `m_x` along `x` and `m_y` along `y`.
+/// for the roughness `m_x` along `x` and `m_y` along `y`; `turn = sin_cos_turn(u2)`.
 #[inline(always)]
-fn visible_normal<R: Memory>(d: Distribution, m_x: R, m_y: R, wo: V3<R>, u1: R, u2: R) -> V3<R> {
+fn visible_normal<R: Memory>(
+    d: Distribution,
+    m_x: R,
+    m_y: R,
+    wo: V3<R>,
+    u1: R,
+    u2: R,
+    turn: (R, R),
+) -> V3<R> {
     let one = R::splat(1.0);
     // Stretch to the configuration of roughness 1, sample there, unstretch.
     let stretched = normalize(V3::new(m_x * wo.x, m_y * wo.y, wo.z));
     let wm = match d {
-        Distribution::Ggx => ggx_visible_normal_unit(stretched, u1, u2),
+        Distribution::Ggx => ggx_visible_normal_unit(stretched, u1, turn),
         _ => {
-            let (sx, sy) = beckmann_visible_slope_unit(stretched, u1, u2);
+            let (sx, sy) = beckmann_visible_slope_unit(stretched, u1, u2, turn);
             normalize(V3::new(-sx, -sy, one))
         }
     };
@@ -464,15 +472,15 @@ fn azimuth<R: Lanes>(x: R, y: R) -> (R, R) {
     )
 }
 
-/// Heitz 2018: a visible normal of GGX with α = 1 seen from the unit `wo`.
+/// Heitz 2018: a visible normal of GGX with α = 1 seen from the unit `wo`; `(s, c) =
+/// sin_cos_turn(u2)`.
 #[inline(always)]
-fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, u2: R) -> V3<R> {
+fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, (s, c): (R, R)) -> V3<R> {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
     let (cos_phi, sin_phi) = azimuth(wo.x, wo.y);
     let t1 = V3::new(-sin_phi, cos_phi, zero);
     let t2 = wo.cross(t1);
     let radius = u1.sqrt();
-    let (s, c) = sin_cos_turn(u2);
     let p1 = radius * c;
     let blend = (wo.z + 1.0) * 0.5;
     let p2 = (one - blend) * (one - sqr(p1)).max(zero).sqrt() + blend * radius * s;
@@ -481,11 +489,11 @@ fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, u2: R) -> V3<R> {
 }
 
 /// Jakob 2014: a visible slope of Beckmann with α = 1 seen from the unit `wo`, rotated into the
-/// frame of `wo`'s azimuth. Newton–bisection inversion of the slope CDF in the `erf` domain.
+/// frame of `wo`'s azimuth. Newton–bisection inversion of the slope CDF in the `erf` domain;
+/// `(s, c) = sin_cos_turn(u2)`.
 #[inline(always)]
-fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R) -> (R, R) {
+fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R, (s, c): (R, R)) -> (R, R) {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
-    let (s, c) = sin_cos_turn(u2);
     // Normal incidence: the visible slopes are the slopes, a 2-D Gaussian.
     let at_normal = R::splat(0.99999).lt(wo.z);
     let below = u1.lt(one);
@@ -511,12 +519,14 @@ fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R) -> (R, R) {
     let tan_theta_pi = tan_theta * FRAC_1_SQRT_PI;
     let normalization = (one + c_max + tan_theta_pi * exp(-sqr(cot_theta))).recip();
     let mut done = at_normal;
+    // erf⁻¹(b) of the last step (the slope wherever that step converged).
+    let mut x = zero;
     // An opaque count: ten copies of the step unrolled would bloat every kernel.
     for _ in 0..std::hint::black_box(10) {
         // Keep b inside the bracket; also catches a NaN.
         let inside = a.le(b) & b.le(c_max);
         b = R::select(inside, b, (a + c_max) * 0.5);
-        let x = erf_inv(b);
+        x = erf_inv(b);
         let value = normalization * (one + b + tan_theta_pi * exp(-sqr(x))) - u1;
         let derivative = normalization * (one - x * tan_theta);
         done = done | value.abs().lt(R::splat(1e-6));
@@ -530,9 +540,13 @@ fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R) -> (R, R) {
         a = R::select(low, b, a);
         b = R::select(done, b, b - value / derivative);
     }
+    // A lane still not converged after the last step moved its b since.
+    if R::bits(!done) != 0 {
+        x = R::select(done, x, erf_inv(b));
+    }
     let y = erf_inv(u2.clamp(1e-6, 1.0 - 1e-6) * 2.0 - 1.0);
     let (sx, sy) = (
-        R::select(at_normal, r * c, erf_inv(b)),
+        R::select(at_normal, r * c, x),
         R::select(at_normal, r * s, y),
     );
     // Rotate by the azimuth of wo.
