@@ -9,10 +9,15 @@
 //! the values are scattered back, and the rows the kernel rejected are read once more, as one
 //! element, for the report's reason. The sampler runs the same way through its own packet
 //! kernels; the density is computed element by element. Nothing allocates.
+//!
+//! The reader and the scatter use AVX2 loads and stores: a run in order whose stream's elements
+//! are adjacent (a stride of the element's size) is transposed a vector at a time, and one in
+//! order of another stride (fields of hit records) is loaded lane by lane straight into vector
+//! registers; a parameter that is not streamed gets no column (the kernel takes the material's).
 
-use super::kernel::{self, CHUNK, Column, Op, Packet};
-use super::{group_by_id, runs};
-use crate::lanes::{Lanes, V3};
+use super::kernel::{self, CHUNK, Column, Op, Packet, PacketKernel, Streamed};
+use super::{group_by_id, grouped_runs};
+use crate::lanes::{Lanes, Memory, V3};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::is_valid_u_lanes;
 use crate::model::{self, Azimuths, Distribution, Lobe, Material, Sample, is_valid_direction};
@@ -46,6 +51,14 @@ impl<'a, T: Copy> Stream<'a, T> {
         }
     }
 
+    /// The stream of the elements of `values`, adjacent.
+    #[must_use]
+    pub fn of(values: &'a [T]) -> Self {
+        // SAFETY: the elements of a slice are readable, aligned and valid, and the shared
+        // borrow keeps them from being written during 'a.
+        unsafe { Self::new(values.as_ptr(), size_of::<T>(), values.len()) }
+    }
+
     /// Element `i`.
     ///
     /// # Panics
@@ -59,34 +72,64 @@ impl<'a, T: Copy> Stream<'a, T> {
         unsafe { self.data.add(i * self.stride).cast::<T>().read() }
     }
 
-    /// Calls `put(j, element start + rows[j])` for each `j`, in order. `in_order` says that
-    /// `rows` is consecutive (`k, k + 1, …`): the elements are then read one stride after the
-    /// other.
+    /// Element `i`, which the caller checked.
+    ///
+    /// # Safety
+    /// `i` is below the count.
+    #[inline(always)]
+    unsafe fn get_unchecked(&self, i: usize) -> T {
+        // SAFETY: `new`'s contract, for an index below the count.
+        unsafe { self.data.add(i * self.stride).cast::<T>().read() }
+    }
+
+    /// The element of row `j` of `run` (in order), for `j` below the run's length: the run is
+    /// checked once, here.
+    ///
+    /// # Panics
+    /// If an element of the run is not below the count.
+    #[inline(always)]
+    fn in_order(&self, run: Run<'_>) -> impl Fn(usize) -> T + '_ {
+        let first = run.first();
+        let len = run.rows.len();
+        assert!(first + len <= self.count, "stream rows out of range");
+        move |j| {
+            debug_assert!(j < len);
+            // SAFETY: `first + j` is below the count for `j < len`.
+            unsafe { self.get_unchecked(first + j) }
+        }
+    }
+
+    /// Elements `first..first + len` as a slice when they are adjacent (the stride is the size
+    /// of `T`), else `None`.
     ///
     /// # Panics
     /// If an element is not below the count.
     #[inline(always)]
-    fn read_rows(&self, start: usize, rows: &[u16], in_order: bool, mut put: impl FnMut(usize, T)) {
-        if in_order {
-            let first = start + rows.first().map_or(0, |&k| usize::from(k));
-            assert!(first + rows.len() <= self.count, "stream rows out of range");
-            let mut at = self.data.wrapping_add(first * self.stride);
-            for j in 0..rows.len() {
-                // SAFETY: `new`'s contract, for the elements `first + j` below the count.
-                put(j, unsafe { at.cast::<T>().read() });
-                at = at.wrapping_add(self.stride);
-            }
-        } else {
-            for (j, &k) in rows.iter().enumerate() {
-                put(j, self.get(start + usize::from(k)));
-            }
-        }
+    fn adjacent(&self, first: usize, len: usize) -> Option<&'a [T]> {
+        assert!(first + len <= self.count, "stream rows out of range");
+        (self.stride == size_of::<T>()).then(|| {
+            // SAFETY: `new`'s contract: readable, aligned, valid values that nothing writes
+            // during 'a; adjacent, the elements below the count are an array.
+            unsafe { std::slice::from_raw_parts(self.data.add(first * self.stride).cast(), len) }
+        })
     }
 
     /// Whether every element is element 0 (stride 0).
     #[must_use]
     pub fn is_uniform(&self) -> bool {
         self.stride == 0
+    }
+}
+
+impl<'a> Stream<'a, [f32; 3]> {
+    /// The same elements as vectors (of the same layout).
+    fn as_vectors(self) -> Stream<'a, Vec3> {
+        Stream {
+            data: self.data,
+            stride: self.stride,
+            count: self.count,
+            _values: PhantomData,
+        }
     }
 }
 
@@ -113,6 +156,25 @@ pub struct Hits<'a> {
     pub specular: Option<Stream<'a, Vec3>>,
     /// Uniform numbers of the sampler.
     pub u: Option<Stream<'a, [f32; 3]>>,
+}
+
+impl<'a> Hits<'a> {
+    /// The normals `n` and views `v`, and no other stream.
+    #[must_use]
+    pub fn new(n: Stream<'a, Vec3>, v: Stream<'a, Vec3>) -> Self {
+        Self {
+            n,
+            t: None,
+            l: None,
+            v,
+            material_id: None,
+            roughness: None,
+            roughness_y: None,
+            diffuse: None,
+            specular: None,
+            u: None,
+        }
+    }
 }
 
 /// The first invalid element of a call, and how many there were.
@@ -442,33 +504,52 @@ pub fn eval_hits(
         op: Op::Eval,
         per_call: Element::eval,
         invalid: |_| Vec3::ZERO,
-        scatter: Packet::scatter,
     };
     shade(materials, hits, out, &through)
 }
 
 /// How [`shade`] computes one function: its packet kernels, its per-call function of an
-/// element, what an invalid element `i` gets, and how a packet's results reach `out`.
-struct Through<P, I, S> {
+/// element and what an invalid element `i` gets.
+struct Through<P, I> {
     op: Op,
     per_call: P,
     invalid: I,
-    scatter: S,
+}
+
+/// A result of the shading points' functions, and how a packet's results reach `out`.
+trait Output: Sized {
+    /// Writes each row's result to `out[index]`, a vector of `R` at a time where it can
+    /// (`in_order`: the indices are consecutive).
+    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], in_order: bool);
+}
+
+impl Output for Vec3 {
+    #[inline(always)]
+    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], in_order: bool) {
+        packet.scatter::<R>(out, in_order);
+    }
+}
+
+impl Output for Sample {
+    #[inline(always)]
+    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], _: bool) {
+        packet.scatter_samples(out);
+    }
 }
 
 /// `out[i]` = the per-call function of element `i` through packets of its material's kernels,
 /// as [`eval_hits`] describes.
 #[inline(always)]
-fn shade<'m, T, P, I, S>(
+fn shade<'m, T, P, I>(
     materials: &'m [Material],
     hits: &Hits<'_>,
     out: &mut [T],
-    through: &Through<P, I, S>,
+    through: &Through<P, I>,
 ) -> Result<(), InvalidHits>
 where
+    T: Output,
     P: Fn(&Element<'m>) -> T,
     I: Fn(usize) -> T,
-    S: Fn(&Packet, &mut [T]),
 {
     let reads = match through.op {
         Op::Eval => Reads::Light,
@@ -488,15 +569,23 @@ where
         let len = WINDOW.min(out.len() - start);
         let out = &mut out[start..start + len];
         let order = &mut order[..len];
-        match mixed {
+        let starts = match mixed {
             Some(stream) => {
-                for (k, id) in ids[..len].iter_mut().enumerate() {
-                    *id = stream.get(start + k);
+                match stream.adjacent(start, len) {
+                    Some(window) => ids[..len].copy_from_slice(window),
+                    None => {
+                        for (k, id) in ids[..len].iter_mut().enumerate() {
+                            *id = stream.get(start + k);
+                        }
+                    }
                 }
-                group_by_id(&ids[..len], order);
+                group_by_id(&ids[..len], order)
             }
-            None => ids[0] = hits.material_id.map_or(0, |s| s.get(start)),
-        }
+            None => {
+                ids[0] = hits.material_id.map_or(0, |s| s.get(start));
+                None
+            }
+        };
         let id_at = |k: usize| match mixed {
             Some(_) => ids[usize::from(order[k])],
             None => ids[0],
@@ -512,7 +601,7 @@ where
                 }
             };
         };
-        for (id, rows) in runs(len, id_at) {
+        for (id, rows) in grouped_runs(starts, len, id_at) {
             let rows = &order[rows];
             let material = usize::try_from(id).ok().and_then(|id| materials.get(id));
             let kernels = material.and_then(|m| kernel::select_packet(isa, m, through.op));
@@ -530,10 +619,17 @@ where
                     rows,
                     in_order: mixed.is_none(),
                 };
-                read_packet(&mut packet, material, hits, reads, run);
-                // SAFETY: `active` only chooses instruction sets this CPU supports.
-                unsafe { kernels[usize::from(hits.t.is_some())](material, &mut packet) };
-                (through.scatter)(&packet, out);
+                let kernel = kernels[usize::from(hits.t.is_some())];
+                let step = Step {
+                    material,
+                    hits,
+                    reads,
+                    run,
+                    kernel,
+                };
+                // SAFETY: `active` only chooses instruction sets this CPU supports, and
+                // `select_packet` has kernels only for paths with AVX2 and FMA.
+                unsafe { step.on(&mut packet, out) };
                 // The rejected rows are read again for the report (and their invalid result).
                 // Were the kernel's checks ever to differ from element()'s, element() would
                 // have the last word, and the element its per-call result.
@@ -546,41 +642,98 @@ where
     report.finish()
 }
 
-/// Fills `packet` with the elements of `run` (at most [`CHUNK`]; their offsets in the window
-/// become the rows' indices), all of `material`, column by column: each stream is read in a
-/// loop of its own, and the material's value fills the column of a stream not given. Nothing
-/// is checked.
-#[inline(always)]
-fn read_packet(
-    packet: &mut Packet,
-    material: &Material,
-    hits: &Hits<'_>,
+/// One packet of [`shade`]: the elements of `run`, all of `material`, computed by `kernel`.
+struct Step<'s, 'h, 'm> {
+    material: &'m Material,
+    hits: &'s Hits<'h>,
     reads: Reads,
-    run: Run<'_>,
-) {
+    run: Run<'s>,
+    kernel: PacketKernel,
+}
+
+impl Step<'_, '_, '_> {
+    /// Reads the packet, computes it and writes its results to `out`, with AVX2 loads and
+    /// stores (every path with packet kernels has them).
+    ///
+    /// # Safety
+    /// The CPU supports AVX2 and FMA, and what `kernel` needs.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn on<T: Output>(&self, packet: &mut Packet, out: &mut [T]) {
+        // SAFETY: the caller's.
+        unsafe { self.on_lanes::<crate::lanes::avx2::F32x8, T>(packet, out) }
+    }
+
+    /// [`Step::on`] elsewhere (no path there has packet kernels yet).
+    ///
+    /// # Safety
+    /// The CPU supports what `kernel` needs.
+    #[cfg(not(target_arch = "x86_64"))]
+    unsafe fn on<T: Output>(&self, packet: &mut Packet, out: &mut [T]) {
+        // SAFETY: the caller's.
+        unsafe { self.on_lanes::<f32, T>(packet, out) }
+    }
+
+    /// [`Step::on`] with the loads and stores of `R`.
+    ///
+    /// # Safety
+    /// The CPU supports `R`'s instructions and what `kernel` needs.
+    #[inline(always)]
+    unsafe fn on_lanes<R: Memory, T: Output>(&self, packet: &mut Packet, out: &mut [T]) {
+        read_packet::<R>(packet, self.hits, self.reads, self.run);
+        // SAFETY: the caller's.
+        unsafe { (self.kernel)(self.material, packet) };
+        T::scatter::<R>(packet, out, self.run.in_order);
+    }
+}
+
+/// Fills `packet` with the elements of `run` (at most [`CHUNK`]; their offsets in the window
+/// become the rows' indices), column by column: each stream is read in a loop of its own, a
+/// vector of `R` at a time. A parameter not streamed gets no column (the kernel takes its
+/// material's); `l` (or `u`) not given is `z` (or 0), as [`element`] has it. Nothing is
+/// checked.
+#[inline(always)]
+fn read_packet<R: Memory>(packet: &mut Packet, hits: &Hits<'_>, reads: Reads, run: Run<'_>) {
     let len = run.rows.len();
     packet.len = len;
     packet.index[..len].copy_from_slice(run.rows);
-    read_vectors(&mut packet.n, Some(hits.n), Vec3::Z, run);
+    read_vectors::<R>(&mut packet.n, hits.n, run);
     // The kernels without tangents do not read the column.
-    if hits.t.is_some() {
-        read_vectors(&mut packet.t, hits.t, Vec3::X, run);
+    if let Some(t) = hits.t {
+        read_vectors::<R>(&mut packet.t, t, run);
     }
-    match reads {
-        Reads::Light => read_vectors(&mut packet.l, hits.l, Vec3::Z, run),
-        Reads::Numbers => read_vectors(&mut packet.l, hits.u, Vec3::ZERO, run),
+    let (l_or_u, none) = match reads {
+        Reads::Light => (hits.l, Vec3::Z),
+        Reads::Numbers => (hits.u.map(Stream::as_vectors), Vec3::ZERO),
+    };
+    match l_or_u {
+        Some(s) => read_vectors::<R>(&mut packet.l, s, run),
+        None => {
+            let [x, y, z] = &mut packet.l;
+            x[..len].fill(none.x);
+            y[..len].fill(none.y);
+            z[..len].fill(none.z);
+        }
     }
-    read_vectors(&mut packet.v, Some(hits.v), Vec3::Z, run);
-    read_scalars(
-        &mut packet.roughness,
-        hits.roughness,
-        material.roughness,
-        run,
-    );
-    let own_y = material.roughness_y;
-    read_scalars(&mut packet.roughness_y, hits.roughness_y, own_y, run);
-    read_vectors(&mut packet.diffuse, hits.diffuse, material.diffuse, run);
-    read_vectors(&mut packet.specular, hits.specular, material.specular, run);
+    read_vectors::<R>(&mut packet.v, hits.v, run);
+    packet.streamed = Streamed {
+        roughness: hits.roughness.is_some(),
+        roughness_y: hits.roughness_y.is_some(),
+        diffuse: hits.diffuse.is_some(),
+        specular: hits.specular.is_some(),
+    };
+    if let Some(s) = hits.roughness {
+        read_scalars::<R>(&mut packet.roughness, s, run);
+    }
+    if let Some(s) = hits.roughness_y {
+        read_scalars::<R>(&mut packet.roughness_y, s, run);
+    }
+    if let Some(s) = hits.diffuse {
+        read_vectors::<R>(&mut packet.diffuse, s, run);
+    }
+    if let Some(s) = hits.specular {
+        read_vectors::<R>(&mut packet.specular, s, run);
+    }
 }
 
 /// The elements of a run of one material: `start + k` for `k` in `rows`.
@@ -592,36 +745,88 @@ struct Run<'a> {
     in_order: bool,
 }
 
-/// Rows `0..` of `columns`: the elements of `run` in `stream`, or `own` for all when it is not
-/// given.
-#[inline(always)]
-fn read_vectors<W: Copy + Into<Vec3>>(
-    columns: &mut [Column; 3],
-    stream: Option<Stream<'_, W>>,
-    own: Vec3,
-    run: Run<'_>,
-) {
-    let [x, y, z] = columns;
-    match stream {
-        Some(s) => s.read_rows(run.start, run.rows, run.in_order, |j, w| {
-            let w: Vec3 = w.into();
-            (x[j], y[j], z[j]) = (w.x, w.y, w.z);
-        }),
-        None => {
-            let len = run.rows.len();
-            x[..len].fill(own.x);
-            y[..len].fill(own.y);
-            z[..len].fill(own.z);
+impl Run<'_> {
+    /// The element of the first row.
+    #[inline(always)]
+    fn first(&self) -> usize {
+        self.start + self.rows.first().map_or(0, |&k| usize::from(k))
+    }
+
+    /// The element of row `j`.
+    #[inline(always)]
+    fn element(&self, j: usize) -> usize {
+        self.start + usize::from(self.rows[j])
+    }
+
+    /// The run's elements in `stream` as a slice, when the run is in order and they are
+    /// adjacent.
+    #[inline(always)]
+    fn adjacent_in<'a, T: Copy>(&self, stream: &Stream<'a, T>) -> Option<&'a [T]> {
+        if self.in_order {
+            stream.adjacent(self.first(), self.rows.len())
+        } else {
+            None
         }
     }
 }
 
-/// [`read_vectors`] of one column.
+/// Rows `0..` of `columns`: the elements of `run` in `stream`.
 #[inline(always)]
-fn read_scalars(column: &mut Column, stream: Option<Stream<'_, f32>>, own: f32, run: Run<'_>) {
-    match stream {
-        Some(s) => s.read_rows(run.start, run.rows, run.in_order, |j, m| column[j] = m),
-        None => column[..run.rows.len()].fill(own),
+fn read_vectors<R: Memory>(columns: &mut [Column; 3], stream: Stream<'_, Vec3>, run: Run<'_>) {
+    let len = run.rows.len();
+    match run.adjacent_in(&stream) {
+        Some(w) => {
+            let whole = len - len % R::LANES;
+            for start in (0..whole).step_by(R::LANES) {
+                kernel::store_columns(columns, start, R::load_aos(&w[start..]));
+            }
+            for (k, &w) in w.iter().enumerate().skip(whole) {
+                kernel::set(columns, k, w);
+            }
+        }
+        None if run.in_order => gather_vectors::<R>(columns, len, stream.in_order(run)),
+        None => gather_vectors::<R>(columns, len, |j| stream.get(run.element(j))),
+    }
+}
+
+/// Rows `0..` of `column`: the elements of `run` in `stream`.
+#[inline(always)]
+fn read_scalars<R: Memory>(column: &mut Column, stream: Stream<'_, f32>, run: Run<'_>) {
+    let len = run.rows.len();
+    match run.adjacent_in(&stream) {
+        Some(m) => column[..len].copy_from_slice(m),
+        None if run.in_order => gather_scalars::<R>(column, len, stream.in_order(run)),
+        None => gather_scalars::<R>(column, len, |j| stream.get(run.element(j))),
+    }
+}
+
+/// Rows `0..len` of `columns`: `at(j)` in row `j`, a vector of `R` at a time (each lane loaded
+/// straight into its register).
+#[inline(always)]
+fn gather_vectors<R: Memory>(columns: &mut [Column; 3], len: usize, at: impl Fn(usize) -> Vec3) {
+    let whole = len - len % R::LANES;
+    for start in (0..whole).step_by(R::LANES) {
+        let w = V3::new(
+            R::from_fn(|k| at(start + k).x),
+            R::from_fn(|k| at(start + k).y),
+            R::from_fn(|k| at(start + k).z),
+        );
+        kernel::store_columns(columns, start, w);
+    }
+    for j in whole..len {
+        kernel::set(columns, j, at(j));
+    }
+}
+
+/// [`gather_vectors`] of one column.
+#[inline(always)]
+fn gather_scalars<R: Memory>(column: &mut Column, len: usize, at: impl Fn(usize) -> f32) {
+    let whole = len - len % R::LANES;
+    for start in (0..whole).step_by(R::LANES) {
+        R::from_fn(|k| at(start + k)).store(&mut column[start..]);
+    }
+    for (j, m) in column.iter_mut().enumerate().take(len).skip(whole) {
+        *m = at(j);
     }
 }
 
@@ -661,11 +866,20 @@ pub fn sample_hits(
             lobe: Lobe::Diffuse,
         }
     };
+    sample_hits_with(materials, hits, out, failed)
+}
+
+/// [`sample_hits`], where an invalid element `i` gets `failed(i)`.
+pub(crate) fn sample_hits_with(
+    materials: &[Material],
+    hits: &Hits<'_>,
+    out: &mut [Sample],
+    failed: impl Fn(usize) -> Sample,
+) -> Result<(), InvalidHits> {
     let through = Through {
         op: Op::Sample,
         per_call: Element::sample,
         invalid: failed,
-        scatter: Packet::scatter_samples,
     };
     shade(materials, hits, out, &through)
 }

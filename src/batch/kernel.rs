@@ -667,10 +667,13 @@ pub(crate) type Column = [f32; CHUNK];
 /// Up to [`CHUNK`] valid elements of one material as columns (a structure of arrays on the
 /// stack), for a [`PacketKernel`], and their values.
 ///
-/// The shading points' reader fills it column by column: it sets `len` and the rows `0..len`
-/// of every column the kernel reads (the tangents only for the kernels with tangents).
+/// The shading points' reader fills it column by column: it sets `len`, `streamed` and the rows
+/// `0..len` of every column the kernel reads (the tangents only for the kernels with tangents,
+/// the parameters only where `streamed` says so).
 pub struct Packet {
     pub(crate) len: usize,
+    /// The parameters that have columns; the others are the material's in every row.
+    pub(crate) streamed: Streamed,
     pub(crate) index: [u16; CHUNK],
     pub(crate) n: [Column; 3],
     pub(crate) t: [Column; 3],
@@ -701,6 +704,7 @@ impl Packet {
         let column = [0.0; CHUNK];
         Self {
             len: 0,
+            streamed: Streamed::default(),
             index: [0; CHUNK],
             n: [column; 3],
             t: [column; 3],
@@ -721,19 +725,42 @@ impl Packet {
     /// The rows that the kernel rejected (their values are zero), by their `index`, lowest
     /// row first.
     pub fn rejected(&self) -> impl Iterator<Item = u16> + '_ {
-        (0..self.len.min(CHUNK))
-            .filter(|&k| bit(&self.rejected, k))
+        // Only the set bits are visited: most packets reject nothing.
+        let rows = self.rejected.iter().enumerate().flat_map(|(word, &bits)| {
+            let mut bits = bits;
+            std::iter::from_fn(move || {
+                let k = word * 64 + bits.trailing_zeros() as usize;
+                bits &= bits.wrapping_sub(1);
+                (k < (word + 1) * 64).then_some(k)
+            })
+        });
+        rows.take_while(|&k| k < self.len.min(CHUNK))
             .map(|k| self.index[k])
     }
 
-    /// Writes the value of each element to `out[index]`.
+    /// Writes the value of each element to `out[index]`. `in_order` says that the indices are
+    /// consecutive: the values are then stored a vector of `R` at a time.
     ///
     /// # Panics
     /// If an index is not below `out.len()`.
-    pub fn scatter(&self, out: &mut [Vec3]) {
-        for k in 0..self.len {
-            let [r, g, b] = &self.value;
-            out[usize::from(self.index[k])] = Vec3::new(r[k], g[k], b[k]);
+    #[inline(always)]
+    pub(crate) fn scatter<R: Memory>(&self, out: &mut [Vec3], in_order: bool) {
+        let [r, g, b] = &self.value;
+        let len = self.len.min(CHUNK);
+        if in_order && len > 0 {
+            let first = usize::from(self.index[0]);
+            let out = &mut out[first..first + len];
+            let whole = len - len % R::LANES;
+            for start in (0..whole).step_by(R::LANES) {
+                R::store_aos(load_columns(&self.value, start), &mut out[start..]);
+            }
+            for (k, o) in out.iter_mut().enumerate().skip(whole) {
+                *o = Vec3::new(r[k], g[k], b[k]);
+            }
+        } else {
+            for k in 0..len {
+                out[usize::from(self.index[k])] = Vec3::new(r[k], g[k], b[k]);
+            }
         }
     }
 
@@ -779,6 +806,15 @@ impl Default for Packet {
     }
 }
 
+/// Which parameters of a [`Packet`] are read from its columns (the others are the material's).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Streamed {
+    pub roughness: bool,
+    pub roughness_y: bool,
+    pub diffuse: bool,
+    pub specular: bool,
+}
+
 /// Bit `k` of a packet's row bits.
 #[inline(always)]
 fn bit(words: &[u64; CHUNK / 64], k: usize) -> bool {
@@ -793,7 +829,7 @@ fn set_bits(words: &mut [u64; CHUNK / 64], start: usize, bits: u32) {
 
 /// Writes rows `start..start + R::LANES` of three columns.
 #[inline(always)]
-fn store_columns<R: Memory>(columns: &mut [Column; 3], start: usize, w: V3<R>) {
+pub(crate) fn store_columns<R: Memory>(columns: &mut [Column; 3], start: usize, w: V3<R>) {
     w.x.store(&mut columns[0][start..]);
     w.y.store(&mut columns[1][start..]);
     w.z.store(&mut columns[2][start..]);
@@ -813,6 +849,26 @@ fn load_columns<R: Memory>(columns: &[Column; 3], start: usize) -> V3<R> {
         R::load(&columns[1][start..]),
         R::load(&columns[2][start..]),
     )
+}
+
+/// Rows `start..start + R::LANES` of a parameter's column when it is `streamed`, else `own`.
+#[inline(always)]
+fn parameter<R: Memory>(streamed: bool, column: &Column, start: usize, own: f32) -> R {
+    if streamed {
+        R::load(&column[start..])
+    } else {
+        R::splat(own)
+    }
+}
+
+/// [`parameter`] of three columns.
+#[inline(always)]
+fn parameters<R: Memory>(streamed: bool, columns: &[Column; 3], start: usize, own: Vec3) -> V3<R> {
+    if streamed {
+        load_columns(columns, start)
+    } else {
+        V3::new(R::splat(own.x), R::splat(own.y), R::splat(own.z))
+    }
 }
 
 /// The loop of a packet kernel, inlined into each compilation: evaluates (`S` false) or
@@ -839,6 +895,7 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
     packet.specular_lobe = [0; CHUNK / 64];
     let (roughness2, zero) = (R::splat(material.roughness2), R::splat(0.0));
     let none = V3::splat(zero);
+    let (streamed, own) = (packet.streamed, &material);
     for start in (0..packet.len).step_by(R::LANES) {
         let rows = Rows {
             n: load_columns(&packet.n, start),
@@ -849,10 +906,15 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
             },
             l: load_columns(&packet.l, start),
             v: load_columns(&packet.v, start),
-            roughness: R::load(&packet.roughness[start..]),
-            roughness_y: R::load(&packet.roughness_y[start..]),
-            diffuse: load_columns(&packet.diffuse, start),
-            specular: load_columns(&packet.specular, start),
+            roughness: parameter::<R>(streamed.roughness, &packet.roughness, start, own.roughness),
+            roughness_y: parameter::<R>(
+                streamed.roughness_y,
+                &packet.roughness_y,
+                start,
+                own.roughness_y,
+            ),
+            diffuse: parameters(streamed.diffuse, &packet.diffuse, start, own.diffuse),
+            specular: parameters(streamed.specular, &packet.specular, start, own.specular),
         };
         // The rows are checked here, where it costs a few vector operations; a rejected row
         // is computed all the same (its lanes' results are discarded).

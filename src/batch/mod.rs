@@ -248,29 +248,55 @@ pub fn eval_indexed(
 /// Ids below this are grouped by a counting sort; a chunk with a larger one is sorted.
 const BUCKETS: usize = 64;
 
-/// Writes the indices of the elements of `ids` into `order`, grouped by id in increasing order:
-/// a counting sort when every id is below [`BUCKETS`] (the common case of a few materials), a
-/// comparison sort otherwise. Neither allocates.
-fn group_by_id(ids: &[u32], order: &mut [u16]) {
-    if ids.iter().all(|&id| (id as usize) < BUCKETS) {
-        let mut start = [0u16; BUCKETS + 1];
-        for &id in ids {
-            start[id as usize + 1] += 1;
-        }
-        for b in 0..BUCKETS {
-            start[b + 1] += start[b];
-        }
-        for (k, &id) in ids.iter().enumerate() {
-            let slot = &mut start[id as usize];
-            order[*slot as usize] = k as u16;
-            *slot += 1;
-        }
-    } else {
+/// Where the elements of each id start in an order of a counting sort: id `b`'s are at
+/// `starts[b]..starts[b + 1]`.
+type Starts = [u16; BUCKETS + 1];
+
+/// Writes the indices of the elements of `ids` (at most `u16::MAX`) into `order`, grouped by id
+/// in increasing order: a counting sort when every id is below [`BUCKETS`] (the common case of
+/// a few materials), which returns where each id starts, a comparison sort otherwise. Neither
+/// allocates.
+fn group_by_id(ids: &[u32], order: &mut [u16]) -> Option<Starts> {
+    // next[b + 1] counts the ids b, and next[BUCKETS + 1] those too large for a bucket.
+    let mut next = [0u16; BUCKETS + 2];
+    for &id in ids {
+        next[(id as usize).min(BUCKETS) + 1] += 1;
+    }
+    if next[BUCKETS + 1] > 0 {
         for (k, e) in order.iter_mut().enumerate() {
             *e = k as u16;
         }
         order.sort_unstable_by_key(|&k| ids[k as usize]);
+        return None;
     }
+    for b in 0..BUCKETS {
+        next[b + 1] += next[b];
+    }
+    let mut starts = [0; BUCKETS + 1];
+    starts.copy_from_slice(&next[..=BUCKETS]);
+    for (k, &id) in ids.iter().enumerate() {
+        let slot = &mut next[id as usize];
+        order[*slot as usize] = k as u16;
+        *slot += 1;
+    }
+    Some(starts)
+}
+
+/// The runs of one id of an order that [`group_by_id`] wrote (`starts` its result, `id_at(k)`
+/// the id of the element at position `k`, `len` the positions): from the starts of a counting
+/// sort, else by comparing neighbours.
+fn grouped_runs(
+    starts: Option<Starts>,
+    len: usize,
+    id_at: impl Fn(usize) -> u32,
+) -> impl Iterator<Item = (u32, Range<usize>)> {
+    let counted = starts.into_iter().flat_map(|s| {
+        (0..BUCKETS)
+            .filter(move |&b| s[b] < s[b + 1])
+            .map(move |b| (b as u32, usize::from(s[b])..usize::from(s[b + 1])))
+    });
+    let compared = starts.is_none().then(|| runs(len, id_at));
+    counted.chain(compared.into_iter().flatten())
 }
 
 /// One chunk of [`eval_indexed`] (`ids`, `n`, `l`, `v`, `out` are the chunk's), each run of
@@ -331,9 +357,9 @@ fn eval_mixed_chunk<'m>(
     let len = ids.len();
     let mut order = [0u16; CHUNK];
     let order = &mut order[..len];
-    group_by_id(ids, order);
+    let starts = group_by_id(ids, order);
     let mut invalid = 0;
-    for (id, run) in runs(len, |k| ids[usize::from(order[k])]) {
+    for (id, run) in grouped_runs(starts, len, |k| ids[usize::from(order[k])]) {
         let index = &order[run];
         match material_of(id) {
             Some(material) => {

@@ -332,8 +332,33 @@ impl Memory for F32x8 {
         ));
     }
     #[inline(always)]
+    fn from_fn(get: impl FnMut(usize) -> f32) -> Self {
+        F32x8(avx!(from_fn8(get)))
+    }
+    #[inline(always)]
     fn bits(mask: M32x8) -> u32 {
         avx!(_mm256_movemask_ps(mask.0)) as u32
+    }
+}
+
+/// The register whose lane `k` is `get(k)`, each value going straight into its lane: the
+/// arguments of `_mm256_setr_ps` are evaluated in order (`array::from_fn` would be a call).
+///
+/// # Safety
+/// AVX is supported.
+#[inline(always)]
+pub(crate) unsafe fn from_fn8(mut get: impl FnMut(usize) -> f32) -> __m256 {
+    unsafe {
+        _mm256_setr_ps(
+            get(0),
+            get(1),
+            get(2),
+            get(3),
+            get(4),
+            get(5),
+            get(6),
+            get(7),
+        )
     }
 }
 

@@ -4,7 +4,7 @@
 //! The same operations as [`super::avx2`], one or a few intrinsics each, `#[inline(always)]`.
 //! Loads and stores of three-float vectors go through the AVX2 shuffles of each half.
 
-use super::avx2::{load_aos8, store_aos8};
+use super::avx2::{from_fn8, load_aos8, store_aos8};
 use super::scalar::RECIP_SQRT_MAGIC;
 use super::{Lanes, Memory, V3, WideLanes};
 use glam::Vec3;
@@ -287,6 +287,14 @@ impl Memory for F32x16 {
             store_aos8(low, p);
             store_aos8(high, p.add(24));
         });
+    }
+    #[inline(always)]
+    fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
+        avx512!({
+            let low = from_fn8(&mut get);
+            let high = from_fn8(|k| get(8 + k));
+            F32x16(_mm512_insertf32x8::<1>(_mm512_castps256_ps512(low), high))
+        })
     }
     #[inline(always)]
     fn bits(mask: u16) -> u32 {

@@ -214,6 +214,10 @@ impl<R: Memory> Memory for Pair<R> {
         );
     }
     #[inline(always)]
+    fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
+        Pair(R::from_fn(&mut get), R::from_fn(|k| get(R::LANES + k)))
+    }
+    #[inline(always)]
     fn bits(mask: Self::Mask) -> u32 {
         R::bits(mask.0) | (R::bits(mask.1) << R::LANES)
     }

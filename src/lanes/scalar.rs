@@ -135,6 +135,10 @@ impl Memory for f32 {
         dst[0] = value.to_vec3();
     }
     #[inline(always)]
+    fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
+        get(0)
+    }
+    #[inline(always)]
     fn bits(mask: bool) -> u32 {
         u32::from(mask)
     }
