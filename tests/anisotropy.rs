@@ -14,6 +14,7 @@ use support::cases::{
 };
 use support::reference::{self as r, V};
 use support::rng::Rng;
+use support::samples::kernel_samples;
 use support::{chi2, combinations, quadrature, relative_error};
 
 /// The accuracy bound of the contract.
@@ -368,14 +369,26 @@ fn white_furnace_albedo_is_at_most_one() {
     }
 }
 
-/// χ² of `sample_tangent` against `pdf_tangent` (1e6 samples each).
-fn run_chi2(m: &Material, t: Vec3, v: Vec3, seed: u64) -> chi2::Outcome {
+/// χ² against `pdf_tangent` of 1e6 samples of `sample_tangent` (`kernels` false) or of the
+/// packet kernels (`sample_hits`).
+fn run_chi2(m: &Material, t: Vec3, v: Vec3, seed: u64, kernels: bool) -> chi2::Outcome {
+    let u: Vec<[f32; 3]> = (0..1_000_000u64)
+        .map(|i| {
+            let mut rng = Rng::new(seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            [0; 3].map(|_| rng.uniform() as f32)
+        })
+        .collect();
+    let samples = if kernels {
+        kernel_samples(m, Vec3::Z, Some(t), v, &u)
+    } else {
+        u.iter()
+            .map(|&u| model::sample_tangent(m, Vec3::Z, t, v, u))
+            .collect()
+    };
     chi2::test(
         1_000_000,
         |i| {
-            let mut rng = Rng::new(seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            let u = [0; 3].map(|_| rng.uniform() as f32);
-            let s = model::sample_tangent(m, Vec3::Z, t, v, u);
+            let s = samples[i as usize];
             (s.pdf > 0.0).then_some([s.l.x as f64, s.l.y as f64, s.l.z as f64])
         },
         |d| {
@@ -387,6 +400,17 @@ fn run_chi2(m: &Material, t: Vec3, v: Vec3, seed: u64) -> chi2::Outcome {
 
 #[test]
 fn anisotropic_sampling_fits_its_density() {
+    anisotropic_chi_square(false);
+}
+
+/// The same cases drawn by the packet kernels (`sample_hits`).
+#[test]
+fn anisotropic_kernel_sampling_fits_its_density() {
+    anisotropic_chi_square(true);
+}
+
+/// χ² of the anisotropic cases, sampled per call or by the packet kernels (`kernels`).
+fn anisotropic_chi_square(kernels: bool) {
     let mut cases = Vec::new();
     for d in [Distribution::Beckmann, Distribution::Ggx] {
         for g in combinations::MASKINGS {
@@ -422,7 +446,10 @@ fn anisotropic_sampling_fits_its_density() {
                     chunk
                         .iter()
                         .enumerate()
-                        .map(|(k, (name, m, v))| (name.clone(), run_chi2(m, t, *v, 77 + k as u64)))
+                        .map(|(k, (name, m, v))| {
+                            let seed = 77 + k as u64;
+                            (name.clone(), run_chi2(m, t, *v, seed, kernels))
+                        })
                         .collect::<Vec<_>>()
                 })
             })

@@ -97,7 +97,12 @@ fn check_output(stdout: &str) {
     assert_eq!(sample[5], s.lobe as u32 as f32);
     let b0 = model::sample(&gold, n, v, [0.5, 0.25, 0.75]).pdf;
     let b1 = model::sample(&gold, n, v, [0.9, 0.1, 0.2]).pdf;
-    assert_eq!(numbers(first("sample_batch")), vec![b0, b1]);
+    // The samples of the vector kernels, to their rounding.
+    let batch = numbers(first("sample_batch"));
+    assert_eq!(batch.len(), 2);
+    for (got, want) in batch.iter().zip([b0, b1]) {
+        assert!((got - want).abs() <= 1e-4 * want.abs(), "{got} vs {want}");
+    }
     // ABI 2: the tangent functions and the shading points of two hit records.
     let brushed = Material {
         roughness_y: 0.05,

@@ -18,6 +18,7 @@ use support::combinations;
 use support::ffi::{expect, last_error};
 use support::relative_error;
 use support::rng::Rng;
+use support::samples::assert_kernel_sample;
 
 /// A renderer's hit record: the fields of one shading point, streamed with stride
 /// `sizeof(Record)`.
@@ -416,9 +417,8 @@ fn pdf_and_sample_are_the_per_call_results() {
 
 /// Asserts that `got_pdf`, what `pdf_hits` gave for record `r`, is the per-call result of its
 /// substituted material `m` bit for bit, and that `got`, what `sample_hits` gave, is the
-/// per-call sample up to the rounding of the vector kernels: the same lobe and outcome, a
-/// direction within 1e-2, and the density and weight of its own direction within the accuracy
-/// bound. Returns whether the direction is within 1e-5 of the per-call one.
+/// per-call sample up to the rounding of the vector kernels ([`assert_kernel_sample`]).
+/// Returns whether the direction is within 1e-5 of the per-call one.
 fn assert_per_call_pdf_and_sample(
     m: &Material,
     r: &Record,
@@ -426,47 +426,13 @@ fn assert_per_call_pdf_and_sample(
     got_pdf: f32,
     got: &cook_torrance_sample_result,
 ) -> bool {
-    let (pdf, sample, eval): (f32, model::Sample, _) = if with_t {
-        (
-            model::pdf_tangent(m, r.n, r.t, r.l, r.v),
-            model::sample_tangent(m, r.n, r.t, r.v, r.u),
-            model::eval_tangent(m, r.n, r.t, got.l.into(), r.v),
-        )
+    let pdf = if with_t {
+        model::pdf_tangent(m, r.n, r.t, r.l, r.v)
     } else {
-        (
-            model::pdf(m, r.n, r.l, r.v),
-            model::sample(m, r.n, r.v, r.u),
-            model::eval(m, r.n, got.l.into(), r.v),
-        )
+        model::pdf(m, r.n, r.l, r.v)
     };
     assert_eq!(got_pdf.to_bits(), pdf.to_bits(), "{m:?} {r:?}");
-    let want = cook_torrance_sample_result::from(sample);
-    assert_eq!(got.lobe, want.lobe, "{m:?} {r:?}: {got:?} vs {want:?}");
-    assert_eq!(
-        got.pdf > 0.0,
-        want.pdf > 0.0,
-        "{m:?} {r:?}: {got:?} vs {want:?}"
-    );
-    let (got_l, want_l) = (Vec3::from(got.l), Vec3::from(want.l));
-    let distance = (got_l - want_l).abs().max_element();
-    assert!(distance < 1e-2, "{m:?} {r:?}: {got:?} vs {want:?}");
-    if got.pdf > 0.0 {
-        let own_pdf = if with_t {
-            model::pdf_tangent(m, r.n, r.t, got_l, r.v)
-        } else {
-            model::pdf(m, r.n, got_l, r.v)
-        };
-        let e = relative_error(f64::from(got.pdf), f64::from(own_pdf), 1e-30);
-        assert!(e < 2e-5, "{m:?} {r:?}: pdf {} vs {own_pdf}", got.pdf);
-        let weight = Vec3::from(got.weight);
-        let want_weight = eval / own_pdf;
-        let floor = 1e-6 * f64::from(want_weight.max_element()) + 1e-30;
-        for c in 0..3 {
-            let e = relative_error(f64::from(weight[c]), f64::from(want_weight[c]), floor);
-            assert!(e < 4e-5, "{m:?} {r:?}: weight {weight} vs {want_weight}");
-        }
-    }
-    distance < 1e-5
+    assert_kernel_sample(m, r.n, with_t.then_some(r.t), r.v, r.u, got)
 }
 
 /// A change that makes a record invalid.

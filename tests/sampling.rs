@@ -10,6 +10,7 @@ use glam::Vec3;
 use support::chi2;
 use support::combinations::{DISTRIBUTIONS, MASKINGS};
 use support::rng::Rng;
+use support::samples::{assert_kernel_sample, kernel_samples};
 
 const SAMPLES: u64 = 1_000_000;
 const ROUGHNESSES: [f32; 4] = [0.05, 0.2, 0.5, 1.0];
@@ -30,11 +31,25 @@ fn uniforms(seed: u64, i: u64) -> [f32; 3] {
     ]
 }
 
-fn run_chi2(m: &Material, v: Vec3, seed: u64) -> chi2::Outcome {
+/// Where the samples of a χ² test come from.
+#[derive(Clone, Copy)]
+enum Sampler {
+    /// `model::sample`, one call per sample.
+    PerCall,
+    /// The packet kernels, through `batch::sample_hits`.
+    Kernels,
+}
+
+fn run_chi2(m: &Material, v: Vec3, seed: u64, sampler: Sampler) -> chi2::Outcome {
+    let u: Vec<[f32; 3]> = (0..SAMPLES).map(|i| uniforms(seed, i)).collect();
+    let samples = match sampler {
+        Sampler::PerCall => u.iter().map(|&u| model::sample(m, Vec3::Z, v, u)).collect(),
+        Sampler::Kernels => kernel_samples(m, Vec3::Z, None, v, &u),
+    };
     chi2::test(
         SAMPLES,
         |i| {
-            let s = model::sample(m, Vec3::Z, v, uniforms(seed, i));
+            let s = samples[i as usize];
             (s.pdf > 0.0).then_some([s.l.x as f64, s.l.y as f64, s.l.z as f64])
         },
         |d| {
@@ -108,6 +123,17 @@ fn cases() -> Vec<Case> {
 
 #[test]
 fn chi_square_goodness_of_fit_for_every_combination() {
+    chi_square_goodness_of_fit(Sampler::PerCall);
+}
+
+/// The same cases drawn by the packet kernels (`sample_hits`, `sample_batch`).
+#[test]
+fn chi_square_goodness_of_fit_of_the_kernels() {
+    chi_square_goodness_of_fit(Sampler::Kernels);
+}
+
+/// χ² of every case of [`cases`] with the samples of `sampler`.
+fn chi_square_goodness_of_fit(sampler: Sampler) {
     let cases = cases();
     // Šidák correction of significance 0.01 over all tests.
     let alpha = 1.0 - 0.99f64.powf(1.0 / cases.len() as f64);
@@ -120,7 +146,10 @@ fn chi_square_goodness_of_fit_for_every_combination() {
                     chunk
                         .iter()
                         .enumerate()
-                        .map(|(k, c)| (c.name.clone(), run_chi2(&c.m, c.v, 1000 + k as u64)))
+                        .map(|(k, c)| {
+                            let seed = 1000 + k as u64;
+                            (c.name.clone(), run_chi2(&c.m, c.v, seed, sampler))
+                        })
                         .collect::<Vec<_>>()
                 })
             })
@@ -281,9 +310,12 @@ mod through_the_c_abi {
             .into_owned()
     }
 
+    /// Every sample of the batch (packet kernels) is the single call's up to the kernels'
+    /// rounding, and 99 % of them within 1e-5 of its direction.
     #[test]
-    fn batch_equals_single_calls_and_pdf_agrees() {
-        let raw: cook_torrance_material = (&Material::preset("plastic").unwrap()).into();
+    fn batch_is_the_single_calls_and_pdf_agrees() {
+        let material = Material::preset("plastic").unwrap();
+        let raw: cook_torrance_material = (&material).into();
         let count = 777;
         let mut rng = Rng::new(9);
         let mut dir = || {
@@ -315,8 +347,17 @@ mod through_the_c_abi {
             )
         };
         assert_eq!(s, S::Ok, "{}", last_error());
-        let mut diffuse = 0;
+        let (mut diffuse, mut close) = (0, 0);
         for i in 0..count {
+            let ui = [u[3 * i], u[3 * i + 1], u[3 * i + 2]];
+            close += usize::from(assert_kernel_sample(
+                &material,
+                n[i].into(),
+                None,
+                v[i].into(),
+                ui,
+                &out[i],
+            ));
             let mut one = cook_torrance_sample_result::default();
             let s = unsafe {
                 cook_torrance_sample(
@@ -330,7 +371,6 @@ mod through_the_c_abi {
                 )
             };
             assert_eq!(s, S::Ok);
-            assert_eq!(out[i], one, "element {i}");
             diffuse += usize::from(one.lobe == COOK_TORRANCE_LOBE_DIFFUSE);
             if one.pdf > 0.0 {
                 let mut p = 0.0f32;
@@ -345,6 +385,7 @@ mod through_the_c_abi {
             diffuse > 0 && diffuse < count,
             "both lobes are chosen: {diffuse}"
         );
+        assert!(100 * close >= 99 * count, "{close} of {count} within 1e-5");
     }
 
     #[test]
@@ -488,10 +529,11 @@ mod through_the_c_abi {
     }
 }
 
-/// The Rust batch API: every element of `batch::sample_aos` and `batch::pdf_aos` is the single
-/// call's, and a bad element is zeroed and reported while the others are computed.
+/// The Rust batch API: every element of `batch::pdf_aos` is the single call's, and of
+/// `batch::sample_aos` up to the packet kernels' rounding; a bad element is zeroed and
+/// reported while the others are computed.
 #[test]
-fn rust_sampling_batches_equal_single_calls() {
+fn rust_sampling_batches_are_the_single_calls() {
     use cook_torrance::batch::{pdf_aos, sample_aos};
     let material = Material::preset("copper").unwrap();
     let count = 300;
@@ -512,18 +554,29 @@ fn rust_sampling_batches_equal_single_calls() {
     let mut pdfs = vec![-1.0f32; count];
     let error = pdf_aos(&material, &n, &l, &v, &mut pdfs).unwrap_err();
     assert_eq!((error.first, error.argument, error.count), (7, "v", 1));
+    // What v1 documents for an invalid element: an all-zero sample.
+    const INVALID: model::Sample = model::Sample {
+        l: Vec3::ZERO,
+        weight: Vec3::ZERO,
+        pdf: 0.0,
+        lobe: model::Lobe::Diffuse,
+    };
+    let mut close = 0;
     for i in 0..count {
         if i == 7 || i == 11 {
-            assert_eq!(samples[i].pdf, 0.0);
-            assert_eq!(samples[i].weight, Vec3::ZERO);
+            assert_eq!(samples[i], INVALID);
             continue;
         }
-        assert_eq!(
-            samples[i],
-            model::sample(&material, n[i], v[i], u[i]),
-            "{i}"
-        );
+        close += usize::from(assert_kernel_sample(
+            &material,
+            n[i],
+            None,
+            v[i],
+            u[i],
+            &samples[i].into(),
+        ));
         assert_eq!(pdfs[i], model::pdf(&material, n[i], l[i], v[i]), "{i}");
     }
+    assert!(100 * close >= 99 * (count - 2), "{close} within 1e-5");
     assert_eq!(pdfs[7], 0.0);
 }

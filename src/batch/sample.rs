@@ -1,10 +1,12 @@
-//! Importance sampling and its density over slices, element by element like
-//! [`super::eval_aos`]: an element with a zero or non-finite vector, or a number outside
-//! [0, 1], gets a failed sample (or a density of 0), the others are still computed, and the
-//! first bad element is reported. Nothing allocates.
+//! Importance sampling and its density over slices: an element with a zero or non-finite
+//! vector, or a number outside [0, 1], gets a failed sample (or a density of 0), the others
+//! are still computed, and the first bad element is reported. Samples are drawn by the packet
+//! kernels of the shading points ([`super::hits`]), densities element by element. Nothing
+//! allocates.
 
+use super::hits::{Hits, Stream, sample_hits_with};
 use super::{InvalidElements, assert_lengths, invalid_direction, report};
-use crate::model::{self, Lobe, Material, Sample, is_valid_direction};
+use crate::model::{self, Lobe, Material, Sample};
 use glam::Vec3;
 
 /// What an invalid element of a sample batch gets: all zero.
@@ -15,21 +17,9 @@ const INVALID_SAMPLE: Sample = Sample {
     lobe: Lobe::Diffuse,
 };
 
-/// Which input of a sample element is invalid first, if any.
-#[inline]
-fn invalid_sample_input(n: Vec3, v: Vec3, u: [f32; 3]) -> Option<&'static str> {
-    if !is_valid_direction(n) {
-        Some("n")
-    } else if !is_valid_direction(v) {
-        Some("v")
-    } else if !model::is_valid_u(u) {
-        Some("u")
-    } else {
-        None
-    }
-}
-
-/// `out[i] = sample(material, n[i], v[i], u[i])`. `material` must be valid.
+/// `out[i] = sample(material, n[i], v[i], u[i])`, up to the rounding of the vector kernels
+/// (within the accuracy bound of the per-call sample's density and weight at its direction).
+/// `material` must be valid and isotropic.
 ///
 /// # Errors
 /// The invalid elements, which get an all-zero sample while the others are sampled.
@@ -44,12 +34,20 @@ pub fn sample_aos(
     out: &mut [Sample],
 ) -> Result<(), InvalidElements> {
     assert_lengths(&[n.len(), v.len(), u.len(), out.len()]);
-    per_element(
-        out,
-        INVALID_SAMPLE,
-        |i| invalid_sample_input(n[i], v[i], u[i]),
-        |i| model::sample(material, n[i], v[i], u[i]),
-    )
+    let hits = Hits {
+        u: Some(Stream::of(u)),
+        ..Hits::new(Stream::of(n), Stream::of(v))
+    };
+    // The shading points check n, v and u in this order, and nothing else of an isotropic
+    // material's element: their field is the argument.
+    sample_hits_with(std::slice::from_ref(material), &hits, out, |_| {
+        INVALID_SAMPLE
+    })
+    .map_err(|e| InvalidElements {
+        first: e.first,
+        argument: e.field,
+        count: e.count,
+    })
 }
 
 /// `out[i] = pdf(material, n[i], l[i], v[i])`. `material` must be valid.

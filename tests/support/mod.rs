@@ -13,6 +13,7 @@ pub mod ffi;
 pub mod quadrature;
 pub mod reference;
 pub mod rng;
+pub mod samples;
 pub mod soa;
 
 /// `|a − b| / max(|b|, floor)`: relative error of `a` against the reference `b`, with errors
