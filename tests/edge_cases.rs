@@ -10,6 +10,7 @@ use cook_torrance_status as S;
 use glam::Vec3;
 use support::reference::{self as r, V};
 use support::rng::Rng;
+use support::samples::assert_kernel_sample;
 
 fn c_vec(w: Vec3) -> cook_torrance_vec3 {
     w.into()
@@ -93,7 +94,6 @@ fn exponents() -> impl Iterator<Item = i32> {
 fn every_entry_point_is_invariant_under_the_lengths_of_the_vectors() {
     let mut compared = 0;
     for material in materials() {
-        let raw: cook_torrance_material = (&material).into();
         for (n, l, v) in configurations() {
             for k in exponents() {
                 // Each vector scaled alone, then all three.
@@ -110,7 +110,7 @@ fn every_entry_point_is_invariant_under_the_lengths_of_the_vectors() {
                     else {
                         continue;
                     };
-                    check_same(&raw, [sn, sl, sv], [bn, bl, bv]);
+                    check_same(&material, [sn, sl, sv], [bn, bl, bv]);
                     compared += 1;
                 }
             }
@@ -120,7 +120,8 @@ fn every_entry_point_is_invariant_under_the_lengths_of_the_vectors() {
 }
 
 /// The results of every entry point at the scaled and at the unscaled vectors are identical.
-fn check_same(raw: &cook_torrance_material, scaled: [Vec3; 3], unscaled: [Vec3; 3]) {
+fn check_same(material: &Material, scaled: [Vec3; 3], unscaled: [Vec3; 3]) {
+    let raw: &cook_torrance_material = &material.into();
     let what = format!("{scaled:?} vs {unscaled:?}");
     let eval = |[n, l, v]: [Vec3; 3]| {
         let mut out = cook_torrance_rgb::default();
@@ -177,8 +178,9 @@ fn check_same(raw: &cook_torrance_material, scaled: [Vec3; 3], unscaled: [Vec3; 
         );
         assert_eq!(batch, out_of(soa), "{what}");
         assert_eq!(batch, indexed, "{what}");
-        assert_eq!(sampled, s, "{what}");
-        (out, terms, p, s, batch)
+        // The batch draws with the vector sampler: the single call's sample to its rounding.
+        assert_kernel_sample(material, n, None, v, u, &sampled);
+        (out, terms, p, s, batch, sampled)
     };
     let (a, b) = (eval(scaled), eval(unscaled));
     assert_eq!(a.0, b.0, "eval {what}");
@@ -186,6 +188,7 @@ fn check_same(raw: &cook_torrance_material, scaled: [Vec3; 3], unscaled: [Vec3; 
     assert_eq!(a.2.to_bits(), b.2.to_bits(), "pdf {what}");
     assert_eq!(a.3, b.3, "sample {what}");
     assert_eq!(a.4, b.4, "eval_batch {what}");
+    assert_eq!(a.5, b.5, "sample_batch {what}");
     assert!(
         a.0.r.is_finite() && a.3.pdf.is_finite() && a.3.l.x.is_finite(),
         "{what}: {a:?}"
