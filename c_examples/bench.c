@@ -517,7 +517,8 @@ int main(int argc, char **argv) {
     /* Shading points (ABI 2), 4096 hits, one thread, measured together with their references:
        textured hits (every parameter streamed) against the uniform batch of the material, hit
        records against separate arrays, random ids against a uniform batch per material, and
-       anisotropic hits against the isotropic batch. */
+       anisotropic hits against the same textured hits without tangents (and against the
+       uniform isotropic batch, `over_batch`). */
     {
         cook_torrance_material ggx_smith = def;
         ggx_smith.masking = COOK_TORRANCE_MASKING_SMITH;
@@ -527,8 +528,10 @@ int main(int argc, char **argv) {
         struct { const char *name; const cook_torrance_material *m; entry e; } racers[] = {
             {"default", &def, AOS}, {"default", &def, HITS_ARRAYS}, {"default", &def, HITS_RECORDS},
             {"8 presets", &def, UNIFORM_MIX}, {"8 presets", &def, HITS_IDS},
-            {"Beckmann + Smith", &beckmann_smith, AOS}, {"Beckmann + Smith", &beckmann_smith, HITS_ANISOTROPIC},
-            {"GGX + Smith", &ggx_smith, AOS}, {"GGX + Smith", &ggx_smith, HITS_ANISOTROPIC},
+            {"Beckmann + Smith", &beckmann_smith, AOS}, {"Beckmann + Smith", &beckmann_smith, HITS_ARRAYS},
+            {"Beckmann + Smith", &beckmann_smith, HITS_ANISOTROPIC},
+            {"GGX + Smith", &ggx_smith, AOS}, {"GGX + Smith", &ggx_smith, HITS_ARRAYS},
+            {"GGX + Smith", &ggx_smith, HITS_ANISOTROPIC},
             {"Beckmann + Smith", &beckmann_smith, SAMPLE_HITS}, {"GGX + Smith", &ggx_smith, SAMPLE_HITS}};
         enum { RACERS = sizeof racers / sizeof racers[0] };
         double rates[RACERS];
@@ -539,16 +542,20 @@ int main(int argc, char **argv) {
         }
         sort_ids_for(&big, 4096);
         measure_together(jobs, RACERS, rates);
-        printf("\n%-22s %-24s %11s %8s\n", "shading points", "entry point", "M evals/s", "ratio");
-        /* Each racer's reference: the entry it is compared with. */
-        static const int reference[] = {0, 0, 1, 3, 3, 5, 5, 7, 7, 5, 7};
+        printf("\n%-22s %-24s %11s %8s %14s\n", "shading points", "entry point", "M evals/s", "ratio",
+               "over batch AoS");
+        /* Each racer's reference (the entry it is compared with), and the uniform batch of its
+           material. */
+        static const int reference[] = {0, 0, 1, 3, 3, 5, 5, 6, 8, 8, 9, 5, 8};
+        static const int batch_of[] = {0, 0, 0, 3, 3, 5, 5, 5, 8, 8, 8, 5, 8};
         for (int k = 0; k < RACERS; ++k) {
-            printf("%-22s %-24s %11.1f %7.2fx\n", racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6,
-                   rates[k] / rates[reference[k]]);
+            double ratio = rates[k] / rates[reference[k]], over_batch = rates[k] / rates[batch_of[k]];
+            printf("%-22s %-24s %11.1f %7.2fx %13.2fx\n", racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6,
+                   ratio, over_batch);
             fprintf(json, ",\n    {\"material\": \"%s\", \"entry\": \"%s\", \"elements\": 4096, \"threads\": 1, "
-                          "\"mevals_per_s\": %.3f, \"over\": \"%s\", \"ratio\": %.3f}",
+                          "\"mevals_per_s\": %.3f, \"over\": \"%s\", \"ratio\": %.3f, \"over_batch\": %.3f}",
                     racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6, entry_names[racers[reference[k]].e],
-                    rates[k] / rates[reference[k]]);
+                    ratio, over_batch);
         }
     }
     /* Sampling throughput: Beckmann and GGX with Smith masking (visible normals). */

@@ -67,9 +67,8 @@ impl<'a, T: Copy> Stream<'a, T> {
     #[must_use]
     pub fn get(&self, i: usize) -> T {
         assert!(i < self.count, "stream index {i} out of range");
-        // SAFETY: `new`'s contract, for an index below the count (`i · stride` was checked by
-        // the caller of `new` not to overflow, as the address of the last element).
-        unsafe { self.data.add(i * self.stride).cast::<T>().read() }
+        // SAFETY: checked just above.
+        unsafe { self.get_unchecked(i) }
     }
 
     /// Element `i`, which the caller checked.
@@ -78,25 +77,34 @@ impl<'a, T: Copy> Stream<'a, T> {
     /// `i` is below the count.
     #[inline(always)]
     unsafe fn get_unchecked(&self, i: usize) -> T {
-        // SAFETY: `new`'s contract, for an index below the count.
+        // SAFETY: `new`'s contract, for an index below the count (`i · stride` was checked by
+        // the caller of `new` not to overflow, as the address of the last element).
         unsafe { self.data.add(i * self.stride).cast::<T>().read() }
     }
 
-    /// The element of row `j` of `run` (in order), for `j` below the run's length: the run is
-    /// checked once, here.
+    /// The elements of `run` (in order) in this stream, checked against the count once, here.
     ///
     /// # Panics
     /// If an element of the run is not below the count.
     #[inline(always)]
-    fn in_order(&self, run: Run<'_>) -> impl Fn(usize) -> T + '_ {
-        let first = run.first();
-        let len = run.rows.len();
-        assert!(first + len <= self.count, "stream rows out of range");
-        move |j| {
-            debug_assert!(j < len);
-            // SAFETY: `first + j` is below the count for `j < len`.
-            unsafe { self.get_unchecked(first + j) }
+    fn in_order(self, run: Run<'_>) -> InOrder<'a, T> {
+        assert!(run.end <= self.count, "stream rows out of range");
+        InOrder {
+            stream: self,
+            first: run.first(),
+            len: run.rows.len(),
         }
+    }
+
+    /// The elements of `run` (through its rows) in this stream, checked against the count
+    /// once, here.
+    ///
+    /// # Panics
+    /// If an element of the run is not below the count.
+    #[inline(always)]
+    fn indexed<'r>(self, run: Run<'r>) -> Indexed<'a, 'r, T> {
+        assert!(run.end <= self.count, "stream rows out of range");
+        Indexed { stream: self, run }
     }
 
     /// Elements `first..first + len` as a slice when they are adjacent (the stride is the size
@@ -483,7 +491,7 @@ impl Report {
 
 /// Elements grouped by material id at a time: several packets, so that a material's run of a
 /// mixed call fills whole vectors but for its last one.
-const WINDOW: usize = 4 * CHUNK;
+const WINDOW: usize = 8 * CHUNK;
 
 /// `out[i]` = `eval_tangent` (with `t`) or `eval` (without) of the material of element `i`
 /// with its streamed fields substituted. Every material must be valid, `out` as long as the
@@ -614,11 +622,7 @@ where
                 continue;
             };
             for rows in rows.chunks(CHUNK) {
-                let run = Run {
-                    start,
-                    rows,
-                    in_order: mixed.is_none(),
-                };
+                let run = Run::new(start, rows, mixed.is_none());
                 let kernel = kernels[usize::from(hits.t.is_some())];
                 let step = Step {
                     material,
@@ -743,25 +747,44 @@ struct Run<'a> {
     rows: &'a [u16],
     /// `rows` is consecutive.
     in_order: bool,
+    /// One past the largest element read (`start` when there is none): what
+    /// [`Stream::in_order`] and [`Stream::indexed`] check.
+    end: usize,
 }
 
-impl Run<'_> {
+impl<'a> Run<'a> {
+    /// The run of the elements `start + k`, `k` in `rows` (consecutive if `in_order`).
+    #[inline(always)]
+    fn new(start: usize, rows: &'a [u16], in_order: bool) -> Self {
+        // Read are rows[0] + j for j < len in order ([`InOrder`]), the rows themselves else
+        // ([`Indexed`]): the bound covers both. The largest row by a
+        // fold, which vectorizes (`Iterator::max` did not, and cost a fifth of the reading of
+        // random ids).
+        let end = match rows.first() {
+            None => start,
+            Some(&first) => {
+                let largest = rows.iter().fold(0, |m, &k| m.max(k));
+                start + (usize::from(first) + rows.len()).max(usize::from(largest) + 1)
+            }
+        };
+        Self {
+            start,
+            rows,
+            in_order,
+            end,
+        }
+    }
+
     /// The element of the first row.
     #[inline(always)]
     fn first(&self) -> usize {
         self.start + self.rows.first().map_or(0, |&k| usize::from(k))
     }
 
-    /// The element of row `j`.
-    #[inline(always)]
-    fn element(&self, j: usize) -> usize {
-        self.start + usize::from(self.rows[j])
-    }
-
     /// The run's elements in `stream` as a slice, when the run is in order and they are
     /// adjacent.
     #[inline(always)]
-    fn adjacent_in<'a, T: Copy>(&self, stream: &Stream<'a, T>) -> Option<&'a [T]> {
+    fn adjacent_in<'s, T: Copy>(&self, stream: &Stream<'s, T>) -> Option<&'s [T]> {
         if self.in_order {
             stream.adjacent(self.first(), self.rows.len())
         } else {
@@ -784,8 +807,8 @@ fn read_vectors<R: Memory>(columns: &mut [Column; 3], stream: Stream<'_, Vec3>, 
                 kernel::set(columns, k, w);
             }
         }
-        None if run.in_order => gather_vectors::<R>(columns, len, stream.in_order(run)),
-        None => gather_vectors::<R>(columns, len, |j| stream.get(run.element(j))),
+        None if run.in_order => gather_vectors::<R>(columns, &stream.in_order(run)),
+        None => gather_vectors::<R>(columns, &stream.indexed(run)),
     }
 }
 
@@ -795,38 +818,100 @@ fn read_scalars<R: Memory>(column: &mut Column, stream: Stream<'_, f32>, run: Ru
     let len = run.rows.len();
     match run.adjacent_in(&stream) {
         Some(m) => column[..len].copy_from_slice(m),
-        None if run.in_order => gather_scalars::<R>(column, len, stream.in_order(run)),
-        None => gather_scalars::<R>(column, len, |j| stream.get(run.element(j))),
+        None if run.in_order => gather_scalars::<R>(column, &stream.in_order(run)),
+        None => gather_scalars::<R>(column, &stream.indexed(run)),
     }
 }
 
-/// Rows `0..len` of `columns`: `at(j)` in row `j`, a vector of `R` at a time (each lane loaded
-/// straight into its register).
+/// The elements of a run in a stream, checked once: what the reader's loops load without a
+/// check per element. One type per kind of run, so that no load branches on it.
+trait RowsOf<T> {
+    /// The number of rows.
+    fn len(&self) -> usize;
+
+    /// The element of row `j`.
+    ///
+    /// # Safety
+    /// `j` is below [`RowsOf::len`].
+    unsafe fn row(&self, j: usize) -> T;
+}
+
+/// The elements `first..first + len` of a stream ([`Stream::in_order`]).
+struct InOrder<'a, T> {
+    stream: Stream<'a, T>,
+    first: usize,
+    len: usize,
+}
+
+impl<T: Copy> RowsOf<T> for InOrder<'_, T> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    #[inline(always)]
+    unsafe fn row(&self, j: usize) -> T {
+        // SAFETY: `first + j < first + len = run.end`, which `Stream::in_order` checked to be
+        // within the count.
+        unsafe { self.stream.get_unchecked(self.first + j) }
+    }
+}
+
+/// The elements `start + rows[j]` of a stream ([`Stream::indexed`]).
+struct Indexed<'a, 'r, T> {
+    stream: Stream<'a, T>,
+    run: Run<'r>,
+}
+
+impl<T: Copy> RowsOf<T> for Indexed<'_, '_, T> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.run.rows.len()
+    }
+
+    #[inline(always)]
+    unsafe fn row(&self, j: usize) -> T {
+        // SAFETY: `j` is below the rows' length, and `start + rows[j] < run.end` (`Run::new`),
+        // which `Stream::indexed` checked to be within the count.
+        unsafe {
+            let k = *self.run.rows.get_unchecked(j);
+            self.stream.get_unchecked(self.run.start + usize::from(k))
+        }
+    }
+}
+
+/// Rows `0..` of `columns`: the elements of `rows`, a vector of `R` at a time (each lane
+/// loaded straight into its register).
 #[inline(always)]
-fn gather_vectors<R: Memory>(columns: &mut [Column; 3], len: usize, at: impl Fn(usize) -> Vec3) {
+fn gather_vectors<R: Memory>(columns: &mut [Column; 3], rows: &impl RowsOf<Vec3>) {
+    let len = rows.len();
     let whole = len - len % R::LANES;
+    // SAFETY (every `row` below): `from_fn` asks for lanes `k < R::LANES`, and
+    // `start + R::LANES <= whole <= len`; the tail's `j` is below `len`.
     for start in (0..whole).step_by(R::LANES) {
         let w = V3::new(
-            R::from_fn(|k| at(start + k).x),
-            R::from_fn(|k| at(start + k).y),
-            R::from_fn(|k| at(start + k).z),
+            R::from_fn(|k| unsafe { rows.row(start + k) }.x),
+            R::from_fn(|k| unsafe { rows.row(start + k) }.y),
+            R::from_fn(|k| unsafe { rows.row(start + k) }.z),
         );
         kernel::store_columns(columns, start, w);
     }
     for j in whole..len {
-        kernel::set(columns, j, at(j));
+        kernel::set(columns, j, unsafe { rows.row(j) });
     }
 }
 
 /// [`gather_vectors`] of one column.
 #[inline(always)]
-fn gather_scalars<R: Memory>(column: &mut Column, len: usize, at: impl Fn(usize) -> f32) {
+fn gather_scalars<R: Memory>(column: &mut Column, rows: &impl RowsOf<f32>) {
+    let len = rows.len();
     let whole = len - len % R::LANES;
+    // SAFETY (every `row` below): as in `gather_vectors`.
     for start in (0..whole).step_by(R::LANES) {
-        R::from_fn(|k| at(start + k)).store(&mut column[start..]);
+        R::from_fn(|k| unsafe { rows.row(start + k) }).store(&mut column[start..]);
     }
     for (j, m) in column.iter_mut().enumerate().take(len).skip(whole) {
-        *m = at(j);
+        *m = unsafe { rows.row(j) };
     }
 }
 

@@ -252,11 +252,15 @@ const BUCKETS: usize = 64;
 /// `starts[b]..starts[b + 1]`.
 type Starts = [u16; BUCKETS + 1];
 
-/// Writes the indices of the elements of `ids` (at most `u16::MAX`) into `order`, grouped by id
-/// in increasing order: a counting sort when every id is below [`BUCKETS`] (the common case of
-/// a few materials), which returns where each id starts, a comparison sort otherwise. Neither
-/// allocates.
+/// The most ids [`group_by_id`] takes.
+const MAX_GROUPED: usize = 2048;
+
+/// Writes the indices of the elements of `ids` (at most [`MAX_GROUPED`]) into `order`, grouped
+/// by id in increasing order: a counting sort when every id is below [`BUCKETS`] (the common case
+/// of a few materials), which returns where each id starts, a comparison sort otherwise.
+/// Neither allocates.
 fn group_by_id(ids: &[u32], order: &mut [u16]) -> Option<Starts> {
+    assert!(ids.len() <= MAX_GROUPED, "too many ids to group");
     // next[b + 1] counts the ids b, and next[BUCKETS + 1] those too large for a bucket.
     let mut next = [0u16; BUCKETS + 2];
     for &id in ids {
@@ -274,10 +278,17 @@ fn group_by_id(ids: &[u32], order: &mut [u16]) -> Option<Starts> {
     }
     let mut starts = [0; BUCKETS + 1];
     starts.copy_from_slice(&next[..=BUCKETS]);
-    for (k, &id) in ids.iter().enumerate() {
+    // Each element's position first, then the order: stores to `order` at addresses that
+    // depend on loaded counts would hold back every later load of a count (about 1 ns per
+    // element more, measured with 8 ids in random order).
+    let mut position = [0u16; MAX_GROUPED];
+    for (p, &id) in position.iter_mut().zip(ids) {
         let slot = &mut next[id as usize];
-        order[*slot as usize] = k as u16;
+        *p = *slot;
         *slot += 1;
+    }
+    for (k, &p) in position[..ids.len()].iter().enumerate() {
+        order[usize::from(p)] = k as u16;
     }
     Some(starts)
 }

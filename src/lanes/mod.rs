@@ -204,7 +204,8 @@ pub trait Memory: Lanes {
     /// If `dst` is shorter.
     fn store_aos(value: V3<Self>, dst: &mut [glam::Vec3]);
     /// The vector whose lane `k` is `get(k)`, built in registers (a value that `get` loads
-    /// goes straight into its lane).
+    /// goes straight into its lane). `get` is called for `k` in `0..LANES` only (callers'
+    /// safety arguments rely on it).
     fn from_fn(get: impl FnMut(usize) -> f32) -> Self;
     /// Bit `k` set when lane `k` of `mask` is true.
     fn bits(mask: Self::Mask) -> u32;

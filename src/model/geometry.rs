@@ -115,7 +115,9 @@ impl<R: Lanes> Geometry<R> {
     ) -> (Self, Azimuths<R>) {
         let (n, l, v) = (widen(n), widen(l), widen(v));
         let (geometry, [r_n, r_l, r_v]) = Self::from_wide(n, l, v, two_sided);
-        let azimuths = Azimuths::from_wide(scale(n, r_n), widen(t), scale(l, r_l), scale(v, r_v));
+        // n × t of the f32 vectors, the product `Azimuths::is_valid_tangent_lanes` forms too.
+        let y = n.cross(widen(t));
+        let azimuths = Azimuths::from_wide(scale(n, r_n), y, scale(l, r_l), scale(v, r_v));
         (geometry, azimuths)
     }
 
@@ -279,18 +281,22 @@ impl<R: Lanes> Azimuths<R> {
         parallel.eq(R::splat(0.0))
     }
 
-    /// The azimuths of the unit vectors `n̂`, `l̂`, `v̂` for the tangent `t` (f64 lanes).
+    /// The azimuths of the unit vectors `n̂`, `l̂`, `v̂` in the frame of `y = n × t` (f64
+    /// lanes; not zero for a valid tangent).
     #[inline(always)]
-    fn from_wide(n: V3<R::Wide>, t: V3<R::Wide>, l: V3<R::Wide>, v: V3<R::Wide>) -> Self {
-        let t = scale(t, length_squared(t).recip_sqrt());
-        // y = n̂ × t̂ and x = y × n̂ both have the length sin θ_t: a direction's components
-        // along them are its components in the frame scaled alike, which a ratio ignores.
-        let y = n.cross(t);
+    fn from_wide(n: V3<R::Wide>, y: V3<R::Wide>, l: V3<R::Wide>, v: V3<R::Wide>) -> Self {
+        // ŷ = y/|y| and x̂ = ŷ × n̂, unit as ŷ ⟂ n̂. The floor keeps the numbers of a rejected
+        // lane (t parallel to n) finite.
+        let floor = <R::Wide as WideLanes>::splat(f64::MIN_POSITIVE);
+        let y = scale(y, length_squared(y).max(floor).recip_sqrt());
         let x = y.cross(n);
-        let [cos2_phi_i, sin2_phi_i] = azimuth(dot(l, x), dot(l, y));
-        let [cos2_phi_o, sin2_phi_o] = azimuth(dot(v, x), dot(v, y));
+        let (l_x, l_y, v_x, v_y) = (dot(l, x), dot(l, y), dot(v, x), dot(v, y));
         // The half vector l̂ + v̂, unnormalized.
-        let [cos2_phi_m, sin2_phi_m] = azimuth(dot(l, x) + dot(v, x), dot(l, y) + dot(v, y));
+        let [
+            [cos2_phi_i, sin2_phi_i],
+            [cos2_phi_o, sin2_phi_o],
+            [cos2_phi_m, sin2_phi_m],
+        ] = azimuths([(l_x, l_y), (v_x, v_y), (l_x + v_x, l_y + v_y)]);
         Self {
             cos2_phi_i,
             sin2_phi_i,
@@ -302,16 +308,46 @@ impl<R: Lanes> Azimuths<R> {
     }
 }
 
-/// `[cos²φ, sin²φ]` of a direction whose components in the tangent plane are proportional to
-/// `(x, y)`; `[1, 0]` when both are 0.
+/// `[cos²φ, sin²φ]` of three directions whose components `(x, y)` in the tangent plane are
+/// those of vectors at most 2 long (`l̂`, `v̂`, `l̂ + v̂`); `[1, 0]` for a direction with `x² +
+/// y² <= 10⁻¹⁰⁰`: along `n`, within 1e-42 rad of it even for `l̂ + v̂` (whose length is at least
+/// 2e-8 for cosines down to 1e-8), where the azimuth has no effect on any term.
 #[inline(always)]
-fn azimuth<W: WideLanes>(x: W, y: W) -> [W::Narrow; 2] {
-    let (x2, y2) = (x * x, y * y);
-    let r2 = x2 + y2;
-    let has_azimuth = W::splat(0.0).lt(r2);
-    // 1/r² as the square of a reciprocal square root (no division); the floor keeps the
-    // unused lanes finite.
-    let recip = sqr64(r2.max(W::splat(f64::MIN_POSITIVE)).recip_sqrt());
+fn azimuths<W: WideLanes>([i, o, m]: [(W, W); 3]) -> [[W::Narrow; 2]; 3] {
+    // (No closures or `array::map`: they compile to calls, out of the kernels' instruction
+    // sets.)
+    let (i, o, m) = (squares(i), squares(o), squares(m));
+    let (a, b, c) = (floored_sum(i), floored_sum(o), floored_sum(m));
+    // One reciprocal for the three, 1/a = bc/(abc), as the square of a reciprocal square root
+    // (no division); each r² is in [1e-100, 4], so the product stays normal.
+    let recip_abc = sqr64((a * b * c).recip_sqrt());
+    [
+        azimuth(i, a, recip_abc * (b * c)),
+        azimuth(o, b, recip_abc * (a * c)),
+        azimuth(m, c, recip_abc * (a * b)),
+    ]
+}
+
+/// `(x², y²)`.
+#[inline(always)]
+fn squares<W: WideLanes>((x, y): (W, W)) -> (W, W) {
+    (x * x, y * y)
+}
+
+/// `x² + y²`, at least the 10⁻¹⁰⁰ of [`azimuths`].
+#[inline(always)]
+fn floored_sum<W: WideLanes>((x2, y2): (W, W)) -> W {
+    (x2 + y2).max(W::splat(AZIMUTH_FLOOR))
+}
+
+/// Below this `x² + y²`, [`azimuths`] gives a direction no azimuth.
+const AZIMUTH_FLOOR: f64 = 1e-100;
+
+/// `[cos²φ, sin²φ] = [x², y²]/r²` given `recip = 1/r²` (`r2` floored), or `[1, 0]` at the
+/// floor.
+#[inline(always)]
+fn azimuth<W: WideLanes>((x2, y2): (W, W), r2: W, recip: W) -> [W::Narrow; 2] {
+    let has_azimuth = W::splat(AZIMUTH_FLOOR).lt(r2);
     [
         W::select(has_azimuth, x2 * recip, W::splat(1.0)).narrow(),
         W::select(has_azimuth, y2 * recip, W::splat(0.0)).narrow(),
