@@ -579,4 +579,21 @@ fn rust_sampling_batches_are_the_single_calls() {
     }
     assert!(100 * close >= 99 * (count - 2), "{close} within 1e-5");
     assert_eq!(pdfs[7], 0.0);
+    // Without tangents an anisotropic material samples as isotropic of m = roughness, as the
+    // single call does.
+    let anisotropic = Material {
+        roughness_y: 3.0 * material.roughness,
+        ..material
+    };
+    assert!(anisotropic.is_anisotropic() && anisotropic.validate().is_ok());
+    let mut anisotropic_samples = samples.clone();
+    let error = sample_aos(&anisotropic, &n, &v, &u, &mut anisotropic_samples).unwrap_err();
+    assert_eq!((error.first, error.argument, error.count), (7, "v", 2));
+    assert_eq!(anisotropic_samples, samples);
+    for i in [0, 1, 2] {
+        assert_eq!(
+            model::sample(&anisotropic, n[i], v[i], u[i]),
+            model::sample(&material, n[i], v[i], u[i])
+        );
+    }
 }

@@ -19,7 +19,8 @@ const INVALID_SAMPLE: Sample = Sample {
 
 /// `out[i] = sample(material, n[i], v[i], u[i])`, up to the rounding of the vector kernels
 /// (within the accuracy bound of the per-call sample's density and weight at its direction).
-/// `material` must be valid and isotropic.
+/// `material` must be valid; without tangents every lobe is isotropic of `m = roughness`, as
+/// in [`model::sample`].
 ///
 /// # Errors
 /// The invalid elements, which get an all-zero sample while the others are sampled.
@@ -38,9 +39,15 @@ pub fn sample_aos(
         u: Some(Stream::of(u)),
         ..Hits::new(Stream::of(n), Stream::of(v))
     };
+    // Isotropic, as without tangents; the shading points would ask an anisotropic material's
+    // elements for `t`.
+    let isotropic = Material {
+        roughness_y: 0.0,
+        ..*material
+    };
     // The shading points check n, v and u in this order, and nothing else of an isotropic
     // material's element: their field is the argument.
-    sample_hits_with(std::slice::from_ref(material), &hits, out, |_| {
+    sample_hits_with(std::slice::from_ref(&isotropic), &hits, out, |_| {
         INVALID_SAMPLE
     })
     .map_err(|e| InvalidElements {
