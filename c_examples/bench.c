@@ -196,8 +196,8 @@ static cook_torrance_stream stream(const void *data, size_t stride) {
 }
 
 /* The eval_hits inputs of an entry: textured separate arrays, the same as hit records,
-   anisotropic (tangents, roughness along the bitangent), or random material ids. */
-static cook_torrance_hits hits_of(const batch *b, int records, int anisotropic, int ids) {
+   anisotropic (tangents, roughness along the bitangent), or material ids `ids` (not NULL). */
+static cook_torrance_hits hits_of(const batch *b, int records, int anisotropic, const uint32_t *ids) {
     cook_torrance_hits h;
     memset(&h, 0, sizeof h);
     if (records) {
@@ -211,7 +211,7 @@ static cook_torrance_hits hits_of(const batch *b, int records, int anisotropic, 
     h.n = stream(b->n, sizeof *b->n); h.l = stream(b->l, sizeof *b->l); h.v = stream(b->v, sizeof *b->v);
     h.u = stream(b->u, 3 * sizeof(float));
     if (ids) {
-        h.material_id = stream(b->random_ids, sizeof(uint32_t));
+        h.material_id = stream(ids, sizeof(uint32_t));
         return h;
     }
     h.roughness = stream(b->rough, sizeof(float));
@@ -224,12 +224,12 @@ static cook_torrance_hits hits_of(const batch *b, int records, int anisotropic, 
 /* ---- What is timed. -------------------------------------------------------------------- */
 
 typedef enum { PER_CALL, AOS, SOA, INDEXED_RANDOM, INDEXED_SORTED, UNIFORM_MIX, PLAIN_C, FAST_MATH_C, SAMPLE_CALL, SAMPLE_BATCH,
-               HITS_ARRAYS, HITS_RECORDS, HITS_ANISOTROPIC, HITS_IDS, SAMPLE_HITS } entry;
+               HITS_ARRAYS, HITS_RECORDS, HITS_ANISOTROPIC, HITS_IDS, HITS_SORTED_IDS, SAMPLE_HITS } entry;
 static const char *const entry_names[] = {"per-call eval", "batch AoS", "batch SoA", "indexed, random ids",
                                           "indexed, sorted ids", "AoS, 1 batch per id", "plain C",
                                           "fast-math C (SoA)", "per-call sample", "sample batch",
                                           "hits, textured arrays", "hits, textured records", "hits, anisotropic",
-                                          "hits, random ids", "sample hits"};
+                                          "hits, random ids", "hits, sorted ids", "sample hits"};
 
 typedef struct {
     const cook_torrance_material *m;
@@ -272,17 +272,18 @@ static void run_once(const job *j) {
     case HITS_ARRAYS:
     case HITS_RECORDS:
     case HITS_ANISOTROPIC: {
-        cook_torrance_hits h = hits_of(b, j->e == HITS_RECORDS, j->e == HITS_ANISOTROPIC, 0);
+        cook_torrance_hits h = hits_of(b, j->e == HITS_RECORDS, j->e == HITS_ANISOTROPIC, NULL);
         s = cook_torrance_eval_hits(j->m, 1, &h, b->out, j->count);
         break;
     }
-    case HITS_IDS: {
-        cook_torrance_hits h = hits_of(b, 0, 0, 1);
+    case HITS_IDS:
+    case HITS_SORTED_IDS: {
+        cook_torrance_hits h = hits_of(b, 0, 0, j->e == HITS_IDS ? b->random_ids : b->sorted_ids);
         s = cook_torrance_eval_hits(j->materials, MATERIALS, &h, b->out, j->count);
         break;
     }
     case SAMPLE_HITS: {
-        cook_torrance_hits h = hits_of(b, 0, 0, 0);
+        cook_torrance_hits h = hits_of(b, 0, 0, NULL);
         h.l.data = NULL;
         s = cook_torrance_sample_hits(j->m, 1, &h, b->samples, j->count);
         break;
@@ -516,7 +517,8 @@ int main(int argc, char **argv) {
     }
     /* Shading points (ABI 2), 4096 hits, one thread, measured together with their references:
        textured hits (every parameter streamed) against the uniform batch of the material, hit
-       records against separate arrays, random ids against a uniform batch per material, and
+       records against separate arrays, random and sorted ids against a uniform batch per
+       material, and
        anisotropic hits against the same textured hits without tangents (and against the
        uniform isotropic batch, `over_batch`). */
     {
@@ -527,7 +529,7 @@ int main(int argc, char **argv) {
         beckmann_smith.masking = COOK_TORRANCE_MASKING_SMITH;
         struct { const char *name; const cook_torrance_material *m; entry e; } racers[] = {
             {"default", &def, AOS}, {"default", &def, HITS_ARRAYS}, {"default", &def, HITS_RECORDS},
-            {"8 presets", &def, UNIFORM_MIX}, {"8 presets", &def, HITS_IDS},
+            {"8 presets", &def, UNIFORM_MIX}, {"8 presets", &def, HITS_IDS}, {"8 presets", &def, HITS_SORTED_IDS},
             {"Beckmann + Smith", &beckmann_smith, AOS}, {"Beckmann + Smith", &beckmann_smith, HITS_ARRAYS},
             {"Beckmann + Smith", &beckmann_smith, HITS_ANISOTROPIC},
             {"GGX + Smith", &ggx_smith, AOS}, {"GGX + Smith", &ggx_smith, HITS_ARRAYS},
@@ -546,8 +548,8 @@ int main(int argc, char **argv) {
                "over batch AoS");
         /* Each racer's reference (the entry it is compared with), and the uniform batch of its
            material. */
-        static const int reference[] = {0, 0, 1, 3, 3, 5, 5, 6, 8, 8, 9, 5, 8};
-        static const int batch_of[] = {0, 0, 0, 3, 3, 5, 5, 5, 8, 8, 8, 5, 8};
+        static const int reference[] = {0, 0, 1, 3, 3, 3, 6, 6, 7, 9, 9, 10, 6, 9};
+        static const int batch_of[] = {0, 0, 0, 3, 3, 3, 6, 6, 6, 9, 9, 9, 6, 9};
         for (int k = 0; k < RACERS; ++k) {
             double ratio = rates[k] / rates[reference[k]], over_batch = rates[k] / rates[batch_of[k]];
             printf("%-22s %-24s %11.1f %7.2fx %13.2fx\n", racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6,

@@ -1133,6 +1133,17 @@ fn planted_strategy() -> impl Strategy<Value = Planted> {
     ]
 }
 
+/// How the material ids of [`check_random_streams`]'s records are arranged.
+#[derive(Clone, Copy, Debug)]
+enum Ids {
+    /// Each record's own, random.
+    Random,
+    /// Sorted, in runs of one id.
+    Sorted,
+    /// One id for every record.
+    Single,
+}
+
 /// Runs the three `_hits` functions on random records laid out as `layouts` and checks every
 /// element against the per-call functions, and every element error.
 fn check_random_streams(
@@ -1140,10 +1151,27 @@ fn check_random_streams(
     count: usize,
     layouts: [Option<Layout>; 10],
     spoil: Option<(Planted, usize)>,
+    ids: Ids,
 ) {
     let mut rng = Rng::new(seed);
     let mut materials = materials(&mut rng);
     let mut records = records(&mut rng, &materials, count);
+    match ids {
+        Ids::Random => {}
+        // Runs of one id long enough to be read in order (from 8 × 64 elements on).
+        Ids::Sorted => records.sort_by_key(|r| r.material_id),
+        Ids::Single => {
+            let id = records.first().map_or(0, |r| r.material_id);
+            let blinn = materials[id as usize].distribution == Distribution::BlinnPhong as u32;
+            for r in &mut records {
+                r.material_id = id;
+                // Blinn–Phong stays isotropic, as `records` makes it.
+                if blinn {
+                    r.roughness_y = 0.0;
+                }
+            }
+        }
+    }
     let given = |f: Field| layouts[f as usize].is_some();
     if !given(Field::T) {
         isotropic(&mut materials, &mut records);
@@ -1267,8 +1295,8 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
     /// Random streams: every layout of every field (record fields, padded arrays, stride 0),
-    /// optional streams given or not, random ids and counts across chunk boundaries, and now
-    /// and then an element error.
+    /// optional streams given or not, random, sorted or single ids and counts across chunk
+    /// boundaries, and now and then an element error.
     #[test]
     fn random_streams_strides_and_ids(
         seed in any::<u64>(),
@@ -1276,6 +1304,7 @@ proptest! {
         required in proptest::array::uniform4(layout_strategy()),
         optional in proptest::array::uniform6(proptest::option::of(layout_strategy())),
         spoil in proptest::option::weighted(0.3, (planted_strategy(), any::<usize>())),
+        ids in prop_oneof![Just(Ids::Random), Just(Ids::Sorted), Just(Ids::Single)],
     ) {
         let [n, l, v, u] = required;
         let [t, material_id, roughness, roughness_y, diffuse, specular] = optional;
@@ -1283,6 +1312,6 @@ proptest! {
             Some(n), t, Some(l), Some(v), material_id, roughness, roughness_y, diffuse,
             specular, Some(u),
         ];
-        check_random_streams(seed, count, layouts, spoil);
+        check_random_streams(seed, count, layouts, spoil, ids);
     }
 }

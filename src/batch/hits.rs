@@ -3,8 +3,9 @@
 //! given, its own roughness, roughness along the bitangent, diffuse and specular colours and
 //! tangent.
 //!
-//! Evaluation groups the elements of a window by material id, and reads each material's run,
-//! a stream at a time, into a [`Packet`] (a structure of arrays on the stack) that the
+//! Evaluation groups the elements of a window by material id (unless its runs of one id are
+//! long already, as with sorted ids or a single one: they are taken in order), and reads each
+//! material's run, a stream at a time, into a [`Packet`] (a structure of arrays on the stack) that the
 //! vectorized kernel of that material checks and evaluates ([`super::kernel::select_packet`]);
 //! the values are scattered back, and the rows the kernel rejected are read once more, as one
 //! element, for the report's reason. The sampler runs the same way through its own packet
@@ -16,7 +17,7 @@
 //! registers; a parameter that is not streamed gets no column (the kernel takes the material's).
 
 use super::kernel::{self, CHUNK, Column, Op, Packet, PacketKernel, Streamed};
-use super::{group_by_id, grouped_runs};
+use super::{group_by_id, grouped_runs, has_long_runs};
 use crate::lanes::{Lanes, Memory, V3};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::is_valid_u_lanes;
@@ -569,15 +570,14 @@ where
     let mut packet = Packet::new();
     let isa = kernel::active();
     let mixed = hits.material_id.filter(|s| !s.is_uniform());
-    // Without several ids, every window is one run, in order.
-    for (k, o) in order.iter_mut().enumerate() {
-        *o = k as u16;
-    }
+    // Whether `order` is 0, 1, 2, …: the order of a window that is not grouped.
+    let mut identity = false;
     for start in (0..out.len()).step_by(WINDOW) {
         let len = WINDOW.min(out.len() - start);
         let out = &mut out[start..start + len];
-        let order = &mut order[..len];
-        let starts = match mixed {
+        // Runs of one id that fill kernel blocks on average (one id, sorted ids) are read and
+        // written in order, found by comparing neighbours; shorter ones are grouped by id.
+        let grouped = match mixed {
             Some(stream) => {
                 match stream.adjacent(start, len) {
                     Some(window) => ids[..len].copy_from_slice(window),
@@ -587,12 +587,24 @@ where
                         }
                     }
                 }
-                group_by_id(&ids[..len], order)
+                !has_long_runs(&ids[..len])
             }
             None => {
                 ids[0] = hits.material_id.map_or(0, |s| s.get(start));
-                None
+                false
             }
+        };
+        if !grouped && !identity {
+            for (k, o) in order.iter_mut().enumerate() {
+                *o = k as u16;
+            }
+        }
+        identity = !grouped;
+        let order = &mut order[..len];
+        let starts = if grouped {
+            group_by_id(&ids[..len], order)
+        } else {
+            None
         };
         let id_at = |k: usize| match mixed {
             Some(_) => ids[usize::from(order[k])],
@@ -622,7 +634,7 @@ where
                 continue;
             };
             for rows in rows.chunks(CHUNK) {
-                let run = Run::new(start, rows, mixed.is_none());
+                let run = Run::new(start, rows, !grouped);
                 let kernel = kernels[usize::from(hits.t.is_some())];
                 let step = Step {
                     material,

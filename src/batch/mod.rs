@@ -230,10 +230,7 @@ pub fn eval_indexed(
         let range = start..end;
         let (n, l, v) = (&n[range.clone()], &l[range.clone()], &v[range.clone()]);
         let out = &mut out[range];
-        // Runs of one id that fill kernel blocks on average (sorted ids, or a single id) are
-        // evaluated in place; shorter ones are grouped by id first.
-        let runs = 1 + ids.windows(2).filter(|w| w[0] != w[1]).count();
-        invalid += if runs * kernel::BLOCK <= ids.len() {
+        invalid += if has_long_runs(ids) {
             eval_runs(&material_of, ids, n, l, v, out)
         } else {
             eval_mixed_chunk(&material_of, ids, n, l, v, out)
@@ -243,6 +240,21 @@ pub fn eval_indexed(
         None => Some("material_ids"),
         Some(_) => invalid_direction(n[i], l[i], v[i]),
     })
+}
+
+/// Whether the runs of one id in `ids` fill kernel blocks on average (sorted ids, or a single
+/// id): such runs are evaluated in place, in order; shorter ones are grouped by id first.
+fn has_long_runs(ids: &[u32]) -> bool {
+    // At most this many runs; counted until there are more (a few dozen ids of random ones).
+    let most = ids.len() / kernel::BLOCK;
+    let mut runs = 1;
+    for w in ids.windows(2) {
+        runs += usize::from(w[0] != w[1]);
+        if runs > most {
+            return false;
+        }
+    }
+    runs <= most
 }
 
 /// Ids below this are grouped by a counting sort; a chunk with a larger one is sorted.
