@@ -5,10 +5,10 @@
 //!
 //! Evaluation groups the elements of a window by material id (unless its runs of one id are
 //! long already, as with sorted ids or a single one: they are taken in order), and reads each
-//! material's run, a stream at a time, into a [`Packet`] (a structure of arrays on the stack) that the
-//! vectorized kernel of that material checks and evaluates ([`super::kernel::select_packet`]);
-//! the values are scattered back, and the rows the kernel rejected are read once more, as one
-//! element, for the report's reason. The sampler runs the same way through its own packet
+//! material's run, a stream at a time, into a [`Packet`] (a structure of arrays on the stack)
+//! that the vectorized kernel of that material checks and evaluates
+//! ([`super::kernel::select_packet`]); the values are scattered back, and the rows the kernel
+//! rejected are read once more, as one element, for the report's reason. The sampler runs the same way through its own packet
 //! kernels; the density is computed element by element. Nothing allocates.
 //!
 //! The reader and the scatter use AVX2 loads and stores: a run in order whose stream's elements
@@ -769,9 +769,8 @@ impl<'a> Run<'a> {
     #[inline(always)]
     fn new(start: usize, rows: &'a [u16], in_order: bool) -> Self {
         // Read are rows[0] + j for j < len in order ([`InOrder`]), the rows themselves else
-        // ([`Indexed`]): the bound covers both. The largest row by a
-        // fold, which vectorizes (`Iterator::max` did not, and cost a fifth of the reading of
-        // random ids).
+        // ([`Indexed`]): the bound covers both. The largest row by a fold, which vectorizes
+        // (`Iterator::max` did not, and cost a fifth of the reading of random ids).
         let end = match rows.first() {
             None => start,
             Some(&first) => {
