@@ -518,9 +518,8 @@ int main(int argc, char **argv) {
     /* Shading points (ABI 2), 4096 hits, one thread, measured together with their references:
        textured hits (every parameter streamed) against the uniform batch of the material, hit
        records against separate arrays, random and sorted ids against a uniform batch per
-       material, and
-       anisotropic hits against the same textured hits without tangents (and against the
-       uniform isotropic batch, `over_batch`). */
+       material, and anisotropic hits against the same textured hits without tangents (and
+       against the uniform isotropic batch, `over_batch`). */
     {
         cook_torrance_material ggx_smith = def;
         ggx_smith.masking = COOK_TORRANCE_MASKING_SMITH;
