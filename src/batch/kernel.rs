@@ -28,10 +28,12 @@
 use super::hits::{self, Rows};
 use super::{RgbSlicesMut, Vec3Slices};
 use crate::lanes::{Lanes, Memory, V3};
-use crate::model::eval::{Params, reflection_value};
+use crate::model::eval::{Params, Shared, reflection_value};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::sample_lanes;
-use crate::model::{Distribution, Fresnel, Geometry, Lobe, Masking, Material, Sample, is_grey};
+use crate::model::{
+    Distribution, Fresnel, Geometry, Lobe, Masking, Material, Multiscatter, Sample,
+};
 use glam::Vec3;
 use std::ffi::CStr;
 use std::sync::OnceLock;
@@ -373,12 +375,21 @@ pub fn select_packet(isa: Isa, material: &Material, op: Op) -> Option<[PacketKer
     }
 }
 
-/// A set of kernels, one per distribution × masking × Fresnel × instruction set.
+/// A set of kernels, one per distribution × masking × Fresnel × instruction set, and one per
+/// distribution × masking for materials with energy compensation.
 trait Family {
     /// The type of its entry points.
     type Entry;
     /// The entry point of `D`, `G`, `F` on `isa`.
     fn entry<const D: u32, const G: u32, const F: u32>(isa: Isa) -> Self::Entry;
+    /// The entry point of `D`, `G` on `isa` for a material with `multiscatter`: its Fresnel
+    /// term matched at each use ([`ANY_FRESNEL`]), on AVX2 for AVX-512 processors too (the two
+    /// compute the same bits). The compensation is compiled into these kernels only (the
+    /// kernels of [`Family::entry`] have `M` false: see `eval_reflection`): in every one of all
+    /// four Fresnel terms and both instruction sets it doubled the crate's build time and its
+    /// memory. For the same reason there are no compensated packet kernels yet: the hits API
+    /// and the sampling batches compute such materials with the per-call functions.
+    fn compensated<const D: u32, const G: u32>(isa: Isa) -> Self::Entry;
 }
 
 /// The kernels of [`Kernel`].
@@ -389,23 +400,30 @@ struct Packets<const S: bool>;
 /// Implements [`Family`] for `$family`: `$pick` gives the entry point of `D`, `G`, `F` on the
 /// instruction set `$isa`.
 macro_rules! family {
-    ($family:ty, $entry:ty, |$isa:ident| $pick:expr) => {
+    ($family:ty, $entry:ty, |$isa:ident| $pick:expr, compensated: |$c:ident| $compensated:expr) => {
         impl Family for $family {
             type Entry = $entry;
             fn entry<const D: u32, const G: u32, const F: u32>($isa: Isa) -> $entry {
                 $pick
             }
+            fn compensated<const D: u32, const G: u32>($c: Isa) -> $entry {
+                $compensated
+            }
         }
     };
 }
 family!(Batches, Kernel, |isa| match isa {
-    Isa::Portable => portable::<D, G, F>,
+    Isa::Portable => portable::<D, G, F, false>,
     #[cfg(target_arch = "x86_64")]
-    Isa::Avx2 => avx2::<D, G, F>,
+    Isa::Avx2 => avx2::<D, G, F, false>,
     #[cfg(target_arch = "x86_64")]
-    Isa::Avx512 => avx512::<D, G, F>,
+    Isa::Avx512 => avx512::<D, G, F, false>,
     #[cfg(not(target_arch = "x86_64"))]
-    _ => portable::<D, G, F>,
+    _ => portable::<D, G, F, false>,
+}, compensated: |isa| match isa {
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx2 | Isa::Avx512 => avx2::<D, G, ANY_FRESNEL, true>,
+    _ => portable::<D, G, ANY_FRESNEL, true>,
 });
 // The portable path computes packets element by element with the per-call functions (which it
 // equals bit for bit): no packet kernels of its own.
@@ -421,9 +439,10 @@ family!(Packets<false>, Option<[PacketKernel; 2]>, |isa| match isa {
         avx512_packet::<D, G, F, true, false>
     ]),
     _ => None,
-});
-/// The `F` of the sampling kernels: the Fresnel term is the material's, matched at each use
-/// (a branch that every vector takes the same way), not compiled into kernels of its own.
+}, compensated: |_isa| None);
+/// The `F` of the sampling kernels and of the compensated ones ([`Family::compensated`]): the
+/// Fresnel term is the material's, matched at each use (a branch that every vector takes the
+/// same way), not compiled into kernels of its own. Only these kernels compensate energy.
 const ANY_FRESNEL: u32 = u32::MAX;
 // A sampling kernel holds the sampler, the density and the model: it is compiled once per
 // distribution × masking, and for AVX2 only, which AVX-512 processors run too (the two paths
@@ -436,7 +455,7 @@ family!(Packets<true>, Option<[PacketKernel; 2]>, |isa| match isa {
         avx2_packet::<D, G, ANY_FRESNEL, true, true>
     ]),
     _ => None,
-});
+}, compensated: |_isa| None);
 
 fn by_distribution<K: Family>(isa: Isa, material: &Material) -> K::Entry {
     match material.distribution {
@@ -456,6 +475,9 @@ fn by_masking<K: Family, const D: u32>(isa: Isa, material: &Material) -> K::Entr
 }
 
 fn by_fresnel<K: Family, const D: u32, const G: u32>(isa: Isa, material: &Material) -> K::Entry {
+    if material.multiscatter != Multiscatter::None {
+        return K::compensated::<D, G>(isa);
+    }
     match material.fresnel {
         Fresnel::Dielectric => K::entry::<D, G, { Fresnel::Dielectric as u32 }>(isa),
         Fresnel::Conductor => K::entry::<D, G, { Fresnel::Conductor as u32 }>(isa),
@@ -478,13 +500,13 @@ macro_rules! kernel_for {
     (@batch $(#[$attr:meta])* $name:ident, $lanes:ty, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
-        unsafe fn $name<const D: u32, const G: u32, const F: u32>(
+        unsafe fn $name<const D: u32, const G: u32, const F: u32, const M: bool>(
             material: &Material,
             directions: Directions<'_>,
             values: Values<'_>,
         ) -> usize {
             let _environment = FpEnvironment::default_for_kernels();
-            run::<$lanes, D, G, F>(material, directions, values)
+            run::<$lanes, D, G, F, M>(material, directions, values)
         }
     };
     (@packet $(#[$attr:meta])* $packet:ident, $lanes:ty, $safety:literal) => {
@@ -569,7 +591,7 @@ pub(crate) const BLOCK: usize = 64;
 
 /// The loop itself, inlined into each compilation.
 #[inline(always)]
-fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
+fn run<R: Memory, const D: u32, const G: u32, const F: u32, const M: bool>(
     material: &Material,
     directions: Directions<'_>,
     mut values: Values<'_>,
@@ -578,7 +600,11 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
     let material = Material {
         distribution: const_enum(Distribution::from_u32(D)),
         masking: const_enum(Masking::from_u32(G)),
-        fresnel: const_enum(Fresnel::from_u32(F)),
+        fresnel: if F == ANY_FRESNEL {
+            material.fresnel
+        } else {
+            const_enum(Fresnel::from_u32(F))
+        },
         ..*material
     };
     let count = directions.len();
@@ -589,7 +615,7 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
     );
     let two_sided = material.two_sided();
     let params = Params::<R>::of(&material);
-    let grey = is_grey(material.eta, material.k);
+    let shared = &Shared::of(&material);
     let zero = V3::splat(R::splat(0.0));
     let mut invalid = 0;
     let mut kept = [0u16; 2 * MAX_LANES];
@@ -639,7 +665,7 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32>(
                 }
                 None => break,
             };
-            let value = eval_lanes(&material, &params, grey, lanes);
+            let value = eval_lanes::<R, M>(&material, &params, shared, lanes);
             match at {
                 Place::Vector(start) => values.store(start, value, &mut scratch),
                 Place::Kept(part) => values.store_at(chunk, &kept[part], value, &mut scratch),
@@ -888,7 +914,7 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
         },
         ..*material
     };
-    let grey = is_grey(material.eta, material.k);
+    let shared = &Shared::of(&material);
     let two_sided = material.two_sided();
     packet.pad(R::LANES, &material);
     packet.rejected = [0; CHUNK / 64];
@@ -941,7 +967,7 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
                 .t
                 .map(|t| V3::select(accepted, t, V3::new(R::splat(1.0), zero, zero)));
             let u = V3::select(accepted, rows.l, V3::splat(R::splat(0.5)));
-            let s = sample_lanes(&material, &params, grey, n, t, v, u);
+            let s = sample_lanes::<R, false>(&material, &params, shared, n, t, v, u);
             store_columns(&mut packet.sampled, start, s.l);
             R::select(accepted, s.pdf, zero).store(&mut packet.pdf[start..]);
             set_bits(
@@ -955,11 +981,17 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
                 Some(t) => {
                     let (geometry, azimuths) =
                         Geometry::with_tangent_lanes(rows.n, t, rows.l, rows.v, two_sided);
-                    reflection_value(&material, &params, &geometry, Some(&azimuths), grey)
+                    reflection_value::<R, false>(
+                        &material,
+                        &params,
+                        &geometry,
+                        Some(&azimuths),
+                        shared,
+                    )
                 }
                 None => {
                     let geometry = Geometry::from_lanes(rows.n, rows.l, rows.v, two_sided);
-                    reflection_value(&material, &params, &geometry, None, grey)
+                    reflection_value::<R, false>(&material, &params, &geometry, None, shared)
                 }
             }
         };
@@ -970,15 +1002,15 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
 /// The values of the elements `[n, l, v]`, one per lane; zero for lanes that do not reflect
 /// (invalid ones included), which evaluate normal incidence in between.
 #[inline(always)]
-fn eval_lanes<R: Memory>(
+fn eval_lanes<R: Memory, const M: bool>(
     material: &Material,
     params: &Params<R>,
-    grey: bool,
+    shared: &Shared,
     [n, l, v]: [V3<R>; 3],
 ) -> V3<R> {
     let valid = is_valid_lanes(n) & is_valid_lanes(l) & is_valid_lanes(v);
     let geometry = Geometry::from_lanes(n, l, v, material.two_sided());
-    let value = reflection_value(material, params, &geometry, None, grey);
+    let value = reflection_value::<R, M>(material, params, &geometry, None, shared);
     V3::select(valid, value, V3::splat(R::splat(0.0)))
 }
 

@@ -397,7 +397,7 @@ impl From<Terms> for cook_torrance_terms {
             d: t.d,
             g: t.g,
             f: t.f.into(),
-            specular: t.specular.into(),
+            specular: (t.specular + t.multiscatter).into(),
             diffuse: t.diffuse.into(),
         }
     }

@@ -230,6 +230,21 @@ impl Lanes for F32x8 {
             (F32x8(e), F32x8(_mm256_castsi256_ps(s)))
         })
     }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        F32x8(avx!(_mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0))))
+    }
+    #[inline(always)]
+    fn gather(table: &[f32], x: Self) -> Self {
+        assert!(!table.is_empty() && table.len() <= 1 << 24);
+        let x = x.clamp(0.0, (table.len() - 1) as f32);
+        // SAFETY: every index is a whole number in [0, table.len() − 1] (max gives 0 for NaN),
+        // exact in f32 below 2²⁴, so every lane reads inside `table`.
+        F32x8(avx!(_mm256_i32gather_ps::<4>(
+            table.as_ptr(),
+            _mm256_cvttps_epi32(x.0)
+        )))
+    }
 }
 
 impl WideLanes for F64x8 {

@@ -84,6 +84,16 @@ pub trait Lanes:
     /// `(e, s)` with `x = 2^e·s`, `s` in `[1, 2)`, for normal `x > 0`, from the exponent bits.
     #[must_use]
     fn frexp(self) -> (Self, Self);
+    /// `x` rounded towards zero, for `x` in `[0, 2²⁴]`.
+    #[must_use]
+    fn trunc(self) -> Self;
+    /// Lane `k` is `table[x_k]`, for whole numbers `x_k` (a gather). Each index is first
+    /// limited to `[0, table.len() − 1]`, NaN to 0, so no lane reads outside `table`.
+    ///
+    /// # Panics
+    /// If `table` is empty or longer than 2²⁴.
+    #[must_use]
+    fn gather(table: &[f32], x: Self) -> Self;
 
     /// `1/x`.
     #[inline(always)]

@@ -136,6 +136,14 @@ impl<R: Lanes> Lanes for Pair<R> {
         Pair(self.0.exp2i(), self.1.exp2i())
     }
     #[inline(always)]
+    fn trunc(self) -> Self {
+        Pair(self.0.trunc(), self.1.trunc())
+    }
+    #[inline(always)]
+    fn gather(table: &[f32], x: Self) -> Self {
+        Pair(R::gather(table, x.0), R::gather(table, x.1))
+    }
+    #[inline(always)]
     fn frexp(self) -> (Self, Self) {
         let ((e0, s0), (e1, s1)) = (self.0.frexp(), self.1.frexp());
         (Pair(e0, e1), Pair(s0, s1))

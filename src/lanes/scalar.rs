@@ -62,6 +62,16 @@ impl Lanes for f32 {
         let e = ((bits >> 23) & 0xff) as i32 - 127;
         (e as f32, f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000))
     }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        // A conversion, not f32::trunc (a libm call without SSE4.1).
+        self as i32 as f32
+    }
+    #[inline(always)]
+    fn gather(table: &[f32], x: Self) -> Self {
+        assert!(!table.is_empty() && table.len() <= 1 << 24);
+        table[x.clamp(0.0, (table.len() - 1) as f32) as usize]
+    }
 }
 
 impl WideLanes for f64 {

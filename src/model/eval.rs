@@ -9,11 +9,18 @@
 //! | physical | `ks·F·D_n·G / (4 (n·v))` | `kd (n·l)/π` | `D_n` |
 //! | TOG 1982 | `ks·F·D_n·G / (n·v)` | `kd (n·l)/π` | `π·D_n` |
 //! | lecture | `ks·F·(π/4)·D_n·G / (n·v)` | `kd (n·l)` | `(π/4)·D_n` |
+//!
+//! The physical form may add energy compensation per lobe ([`super::multiscatter`]): Turquin's
+//! scale of the lobe, `F_ms (1 − E(μ_o))/E(μ_o)` times its specular term, or Kulla & Conty's
+//! lobe `ks·F_ms·(1 − E(μ_i))(1 − E(μ_o))/(π (1 − E_avg))·(n·l)`, each weighted like its lobe.
 
 use super::anisotropy::Slopes;
 use super::fresnel::is_grey;
 use super::geometry::{Azimuths, Geometry};
-use super::material::{Form, Masking, Material};
+use super::material::{Form, Masking, Material, Multiscatter};
+use super::multiscatter::{
+    AlbedoTable, fresnel_average, fresnel_of_bounces, lobe_shape, scale_less_one,
+};
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
 use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
@@ -39,14 +46,16 @@ pub struct Terms {
     pub specular: Vec3,
     /// The diffuse part of the result.
     pub diffuse: Vec3,
+    /// The energy compensation's part of the result (0 without `multiscatter`).
+    pub multiscatter: Vec3,
 }
 
 impl Terms {
-    /// `specular + diffuse`: what [`eval`] returns.
+    /// `specular + diffuse + multiscatter`: what [`eval`] returns.
     #[inline(always)]
     #[must_use]
     pub fn total(&self) -> Vec3 {
-        saturate(V3::from(self.specular + self.diffuse)).to_vec3()
+        saturate(V3::from(self.specular + self.diffuse + self.multiscatter)).to_vec3()
     }
 }
 
@@ -110,14 +119,45 @@ pub fn eval_geometry(
     if !geometry.is_reflection() {
         return terms;
     }
-    let grey = is_grey(material.eta, material.k);
-    let reflection = eval_reflection(material, &Params::of(material), geometry, azimuths, grey);
+    let shared = &Shared::of(material);
+    let reflection =
+        eval_reflection::<f32, true>(material, &Params::of(material), geometry, azimuths, shared);
     terms.d = reflection.d;
     terms.g = reflection.g;
     terms.f = reflection.f.to_vec3();
     terms.specular = reflection.specular.to_vec3();
     terms.diffuse = reflection.diffuse.to_vec3();
+    terms.multiscatter = reflection.multiscatter.to_vec3();
     terms
+}
+
+/// What evaluations of one material need beyond its fields, found once per material (once
+/// per call of a batch).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shared {
+    /// `is_grey(material.eta, material.k)`: one Fresnel evaluation serves three channels.
+    pub grey: bool,
+    /// `F_avg` per channel when the material compensates (else 0, unused).
+    pub fresnel_average: Vec3,
+    /// The albedo table of the material's distribution and masking.
+    pub table: &'static AlbedoTable,
+}
+
+impl Shared {
+    /// The constants of `material`.
+    #[inline(always)]
+    pub fn of(material: &Material) -> Self {
+        let fresnel_average = if material.multiscatter == Multiscatter::None {
+            Vec3::ZERO
+        } else {
+            fresnel_average(material.fresnel, material.eta, material.k)
+        };
+        Self {
+            grey: is_grey(material.eta, material.k),
+            fresnel_average,
+            table: AlbedoTable::of(material.distribution, material.masking),
+        }
+    }
 }
 
 /// The parameters of the model a hit can give per element (a texture's roughness or albedo),
@@ -172,29 +212,33 @@ pub(crate) struct Reflection<R> {
     pub specular: V3<R>,
     /// [`Terms::diffuse`].
     pub diffuse: V3<R>,
+    /// [`Terms::multiscatter`].
+    pub multiscatter: V3<R>,
 }
 
 impl<R: Lanes> Reflection<R> {
-    /// `specular + diffuse`: what [`eval`] returns.
+    /// `specular + diffuse + multiscatter`: what [`eval`] returns.
     #[inline(always)]
     #[must_use]
     pub fn total(&self) -> V3<R> {
-        saturate(self.specular + self.diffuse)
+        saturate(self.specular + self.diffuse + self.multiscatter)
     }
 }
 
 /// The model at a reflecting configuration (`geometry.is_reflection()` in every lane), with the
 /// enumerations, lobe weight and index of `material` and the parameters `params`, anisotropic
-/// with `azimuths` (else every lobe is isotropic of `params.roughness`); `grey ==
-/// is_grey(material.eta, material.k)`.
+/// with `azimuths` (else every lobe is isotropic of `params.roughness`); `shared` is
+/// `Shared::of(material)`. With `M` false the material's `multiscatter` is taken to be `NONE`:
+/// a constant, so that the batch kernels of materials without compensation do not contain its
+/// code (the compiler does not even generate it).
 #[inline(always)]
 #[must_use]
-pub(crate) fn eval_reflection<R: Lanes>(
+pub(crate) fn eval_reflection<R: Lanes, const M: bool>(
     material: &Material,
     params: &Params<R>,
     geometry: &Geometry<R>,
     azimuths: Option<&Azimuths<R>>,
-    grey: bool,
+    shared: &Shared,
 ) -> Reflection<R> {
     let (d_scale, specular_scale, diffuse_scale) = match material.form {
         Form::Physical => (1.0, 0.25, FRAC_1_PI),
@@ -207,7 +251,7 @@ pub(crate) fn eval_reflection<R: Lanes>(
         geometry.cos_theta_d_lo,
         material.eta,
         material.k,
-        grey,
+        shared.grey,
     );
     let specular = lobes.dg * specular_scale / geometry.cos_theta_o;
     Reflection {
@@ -216,23 +260,79 @@ pub(crate) fn eval_reflection<R: Lanes>(
         f,
         specular: saturate((params.specular * f).scale(specular)),
         diffuse: saturate(params.diffuse.scale(geometry.cos_theta_i * diffuse_scale)),
+        multiscatter: if M {
+            saturate(compensation(material, params, geometry, &lobes, f, shared))
+        } else {
+            V3::splat(R::splat(0.0))
+        },
     }
 }
 
+/// The energy compensation of [`eval_reflection`] (module doc), zero for `NONE`.
+#[inline(always)]
+fn compensation<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    geometry: &Geometry<R>,
+    lobes: &Lobes<R>,
+    f: V3<R>,
+    shared: &Shared,
+) -> V3<R> {
+    if material.multiscatter == Multiscatter::None {
+        return V3::splat(R::splat(0.0));
+    }
+    let mut sum = lobe_compensation(material, geometry, lobes, shared, 0);
+    if material.weight2 != 0.0 {
+        sum = sum + lobe_compensation(material, geometry, lobes, shared, 1);
+    }
+    match material.multiscatter {
+        Multiscatter::Scale => {
+            (params.specular * f * sum).scale(R::splat(0.25) / geometry.cos_theta_o)
+        }
+        _ => (params.specular * sum).scale(geometry.cos_theta_i),
+    }
+}
+
+/// Lobe `j`'s part of [`compensation`] before the factors all lobes share: `F_ms` times
+/// `w_j D_j G_j (1 − E(μ_o))/E(μ_o)` (`SCALE`) or `w_j (1 − E(μ_i))(1 − E(μ_o))/(π (1 −
+/// E_avg))` (`LOBE`).
+#[inline(always)]
+fn lobe_compensation<R: Lanes>(
+    material: &Material,
+    geometry: &Geometry<R>,
+    lobes: &Lobes<R>,
+    shared: &Shared,
+    j: usize,
+) -> V3<R> {
+    let (table, m) = (shared.table, lobes.m[j]);
+    let factor = if material.multiscatter == Multiscatter::Scale {
+        lobes.weighted_dg[j] * scale_less_one(table, geometry.cos_theta_o, m)
+    } else {
+        let weight = if j == 0 {
+            1.0 - material.weight2
+        } else {
+            material.weight2
+        };
+        lobe_shape(table, geometry.cos_theta_i, geometry.cos_theta_o, m) * weight
+    };
+    fresnel_of_bounces(shared.fresnel_average, table.e_avg(m)).scale(factor)
+}
+
 /// [`Reflection::total`] of `geometry`, zero for the lanes that do not reflect, which evaluate
-/// normal incidence in between (so that they bring no subnormal numbers or NaN).
+/// normal incidence in between (so that they bring no subnormal numbers or NaN); `M` as in
+/// [`eval_reflection`].
 #[inline(always)]
 #[must_use]
-pub(crate) fn reflection_value<R: Lanes>(
+pub(crate) fn reflection_value<R: Lanes, const M: bool>(
     material: &Material,
     params: &Params<R>,
     geometry: &Geometry<R>,
     azimuths: Option<&Azimuths<R>>,
-    grey: bool,
+    shared: &Shared,
 ) -> V3<R> {
     let reflects = geometry.is_reflection();
     let geometry = geometry.or_normal_incidence(reflects);
-    let value = eval_reflection(material, params, &geometry, azimuths, grey).total();
+    let value = eval_reflection::<R, M>(material, params, &geometry, azimuths, shared).total();
     V3::select(reflects, value, V3::splat(R::splat(0.0)))
 }
 
@@ -244,6 +344,10 @@ struct Lobes<R> {
     g: R,
     /// `Σ w_j D_n(m_j) G(m_j)`, what the specular term uses.
     dg: R,
+    /// `w_j D_n(m_j) G(m_j)` of each lobe (the second 0 when it is off).
+    weighted_dg: [R; 2],
+    /// The roughness at which each lobe's albedo is looked up: `√(m_x m_y)`.
+    m: [R; 2],
 }
 
 impl<R: Lanes> Lobes<R> {
@@ -256,24 +360,47 @@ impl<R: Lanes> Lobes<R> {
     ) -> Self {
         let [(m1_x, m1_y), (m2_x, m2_y)] = params.lobe_roughnesses();
         let (d1, g1) = lobe(material, m1_x, m1_y, geometry, azimuths);
+        let m1 = albedo_roughness(m1_x, m1_y, azimuths);
         if material.weight2 == 0.0 {
             // roughness2 need not be valid when the second lobe is off.
+            let zero = R::splat(0.0);
             return Self {
                 d: d1,
                 g: g1,
                 dg: d1 * g1,
+                weighted_dg: [d1 * g1, zero],
+                m: [m1, m1],
             };
         }
         let (d2, g2) = lobe(material, m2_x, m2_y, geometry, azimuths);
         let (w1, w2) = (1.0 - material.weight2, material.weight2);
         let d = d1 * w1 + d2 * w2;
-        let dg = d1 * w1 * g1 + d2 * w2 * g2;
+        let weighted_dg = [d1 * w1 * g1, d2 * w2 * g2];
+        let dg = weighted_dg[0] + weighted_dg[1];
         let g = match material.masking {
             Masking::VCavity => g1,
             // Where both D vanish the D-weighted mean is 0/0: fall back to the w-weighted one.
             Masking::Smith => R::select(R::splat(0.0).lt(d), dg / d, g1 * w1 + g2 * w2),
         };
-        Self { d, g, dg }
+        Self {
+            d,
+            g,
+            dg,
+            weighted_dg,
+            m: [m1, albedo_roughness(m2_x, m2_y, azimuths)],
+        }
+    }
+}
+
+/// The roughness at which the albedo of a lobe of roughness `m_x` along the tangent and `m_y`
+/// along the bitangent is looked up: `√(m_x m_y)`, or `m_x` without `azimuths`, each clamped as
+/// [`Material::evaluated_roughness`].
+#[inline(always)]
+fn albedo_roughness<R: Lanes>(m_x: R, m_y: R, azimuths: Option<&Azimuths<R>>) -> R {
+    let m_x = Material::evaluated_roughness(m_x);
+    match azimuths {
+        Some(_) => (m_x * Material::evaluated_roughness(m_y)).sqrt(),
+        None => m_x,
     }
 }
 

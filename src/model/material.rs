@@ -239,9 +239,29 @@ impl Material {
         check_scalar(
             "multiscatter",
             self.multiscatter as u32 as f32,
-            |_| self.multiscatter == Multiscatter::None,
-            "must be NONE: SCALE and LOBE are not implemented by this version",
+            |_| self.multiscatter != Multiscatter::Lobe,
+            "must be NONE or SCALE: LOBE is not implemented by this version",
+        )?;
+        check_scalar(
+            "multiscatter",
+            self.multiscatter as u32 as f32,
+            |_| self.has_valid_compensation(),
+            "must be NONE with BLINN_PHONG and with the TOG1982 and LECTURE forms (energy \
+             compensation is defined for the PHYSICAL form of BECKMANN and GGX)",
         )
+    }
+
+    /// Whether `multiscatter` is `NONE`, or one this version implements (`SCALE`) on a material
+    /// it is defined for (the physical form of Beckmann or GGX).
+    #[inline]
+    fn has_valid_compensation(&self) -> bool {
+        match self.multiscatter {
+            Multiscatter::None => true,
+            Multiscatter::Scale => {
+                self.form == Form::Physical && self.distribution != Distribution::BlinnPhong
+            }
+            Multiscatter::Lobe => false,
+        }
     }
 
     /// Whether [`Material::validate`] succeeds, in a few branch-free comparisons (every one
@@ -268,7 +288,7 @@ impl Material {
             & all(self.k, non_negative)
             & non_negative(self.roughness_y)
             & !(self.distribution == Distribution::BlinnPhong && self.is_anisotropic())
-            & (self.multiscatter == Multiscatter::None)
+            & self.has_valid_compensation()
     }
 
     /// Whether the two roughnesses differ: `roughness_y > 0` and not equal to `roughness`.
@@ -396,11 +416,27 @@ mod tests {
             f32::INFINITY,
             -1e-40,
         ];
-        let setters: [fn(&mut Material, f32); 15] = [
+        let setters: [fn(&mut Material, f32); 18] = [
             |m, x| {
                 if x > 1.0 {
                     m.multiscatter = super::Multiscatter::Scale;
                 }
+            },
+            |m, x| {
+                if x > 1.0 {
+                    m.multiscatter = super::Multiscatter::Lobe;
+                }
+            },
+            |m, x| {
+                m.multiscatter = super::Multiscatter::Scale;
+                if x > 1.0 {
+                    m.form = super::Form::Lecture;
+                }
+            },
+            |m, x| {
+                m.multiscatter = super::Multiscatter::Scale;
+                m.distribution = super::Distribution::BlinnPhong;
+                m.roughness = x;
             },
             |m, x| m.roughness_y = x,
             |m, x| {

@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod masking;
 pub mod material;
 pub mod math;
+pub mod multiscatter;
 pub mod presets;
 pub mod sample;
 

@@ -27,8 +27,7 @@
 
 use super::anisotropy::Slopes;
 pub use super::enums::Lobe;
-use super::eval::{Params, lobe_slopes, reflection_value};
-use super::fresnel::is_grey;
+use super::eval::{Params, Shared, lobe_slopes, reflection_value};
 use super::geometry::{
     Azimuths, Geometry, is_valid_direction, is_valid_lanes, tangent_axis, unit_normal_and_view,
 };
@@ -73,8 +72,8 @@ pub(crate) fn is_valid_u_lanes<R: Lanes>(u: V3<R>) -> R::Mask {
 /// `cos_theta_o > 0`.
 #[must_use]
 pub fn diffuse_probability(material: &Material, cos_theta_o: f32) -> f32 {
-    let grey = is_grey(material.eta, material.k);
-    diffuse_probability_lanes(material, &Params::of(material), cos_theta_o, grey)
+    let shared = &Shared::of(material);
+    diffuse_probability_lanes(material, &Params::of(material), cos_theta_o, shared)
 }
 
 /// [`diffuse_probability`] of each lane, with its parameters.
@@ -83,7 +82,7 @@ fn diffuse_probability_lanes<R: Lanes>(
     material: &Material,
     params: &Params<R>,
     cos_theta_o: R,
-    grey: bool,
+    shared: &Shared,
 ) -> R {
     let one = R::splat(1.0);
     let f = material.fresnel.eval_channels(
@@ -91,7 +90,7 @@ fn diffuse_probability_lanes<R: Lanes>(
         R::splat(0.0),
         material.eta,
         material.k,
-        grey,
+        shared.grey,
     );
     let a_d = luminance(params.diffuse);
     let a_s = luminance(params.specular * f);
@@ -151,12 +150,12 @@ pub fn pdf_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> f
 
 /// [`pdf_lanes`] of one geometry with the material's own parameters.
 fn pdf_of(material: &Material, g: &Geometry, azimuths: Option<&Azimuths>) -> f32 {
-    let grey = is_grey(material.eta, material.k);
-    pdf_lanes(material, &Params::of(material), g, azimuths, grey)
+    let shared = &Shared::of(material);
+    pdf_lanes(material, &Params::of(material), g, azimuths, shared)
 }
 
 /// [`pdf`] of a geometry per lane, with the parameters `params`, anisotropic with `azimuths`;
-/// `grey == is_grey(material.eta, material.k)`.
+/// `shared == Shared::of(material)`.
 #[inline(always)]
 #[must_use]
 pub(crate) fn pdf_lanes<R: Lanes>(
@@ -164,11 +163,11 @@ pub(crate) fn pdf_lanes<R: Lanes>(
     params: &Params<R>,
     g: &Geometry<R>,
     azimuths: Option<&Azimuths<R>>,
-    grey: bool,
+    shared: &Shared,
 ) -> R {
     // The lanes below the surface compute with normal numbers, and get 0.
     let cos_theta_o = R::select(is_above(g), g.cos_theta_o, R::splat(1.0));
-    let p_d = diffuse_probability_lanes(material, params, cos_theta_o, grey);
+    let p_d = diffuse_probability_lanes(material, params, cos_theta_o, shared);
     pdf_with(material, params, g, azimuths, p_d)
 }
 
@@ -232,11 +231,11 @@ fn sample_in_frame(material: &Material, n: Vec3, t: Option<Vec3>, v: Vec3, u: [f
             lobe: Lobe::Diffuse,
         };
     }
-    let grey = is_grey(material.eta, material.k);
-    let s = sample_lanes::<f32>(
+    let shared = &Shared::of(material);
+    let s = sample_lanes::<f32, true>(
         material,
         &Params::of(material),
-        grey,
+        shared,
         n.into(),
         t.map(V3::from),
         v.into(),
@@ -268,14 +267,14 @@ pub(crate) struct Sampled<R: Lanes> {
 }
 
 /// [`sample_tangent`] (with `t`) or [`sample`] of each lane, for valid directions `n`, `v`,
-/// `t` (not parallel to `n`) and numbers `u`, with the parameters `params`; `grey ==
-/// is_grey(material.eta, material.k)`.
+/// `t` (not parallel to `n`) and numbers `u`, with the parameters `params`; `shared` is
+/// `Shared::of(material)`; `M` as in `eval_reflection` (false: without compensation).
 #[inline(always)]
 #[must_use]
-pub(crate) fn sample_lanes<R: Memory>(
+pub(crate) fn sample_lanes<R: Memory, const M: bool>(
     material: &Material,
     params: &Params<R>,
-    grey: bool,
+    shared: &Shared,
     n: V3<R>,
     t: Option<V3<R>>,
     v: V3<R>,
@@ -310,7 +309,7 @@ pub(crate) fn sample_lanes<R: Memory>(
         V3::new(x.dot_unfused(v_hat), y.dot_unfused(v_hat), cos_theta_o),
         normal_incidence,
     );
-    let p_d = diffuse_probability_lanes(material, params, wo.z, grey);
+    let p_d = diffuse_probability_lanes(material, params, wo.z, shared);
     // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with p_d = 1 included).
     let choose_diffuse = one.le(p_d) | (zero.lt(p_d) & u.x.lt(p_d));
     // The azimuth 2πu2, shared by the two lobes.
@@ -366,7 +365,7 @@ pub(crate) fn sample_lanes<R: Memory>(
     // The geometry's n·v is the cosine of p_d (the same bits) wherever the sample is drawn.
     let pdf = pdf_with(material, params, &geometry, azimuths, p_d);
     let ok = drawn & zero.lt(pdf);
-    let value = reflection_value(material, params, &geometry, azimuths, grey);
+    let value = reflection_value::<R, M>(material, params, &geometry, azimuths, shared);
     let p = R::select(ok, pdf, one);
     let weight = V3::new(value.x / p, value.y / p, value.z / p).min(R::splat(f32::MAX));
     let none = V3::splat(zero);
