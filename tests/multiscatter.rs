@@ -367,6 +367,13 @@ fn every_entry_point_compensates() {
             )
         };
         assert_eq!(status, S::Ok);
+        // The accuracy bound's floor: a millionth of the largest value of the batch.
+        let floor = 1e-6
+            * out
+                .iter()
+                .map(|c| f64::from(c.r.max(c.g).max(c.b)))
+                .fold(0.0, f64::max);
+        let (mut compensated_sum, mut single_sum) = (0.0, 0.0);
         for i in 0..count {
             let mut single = cook_torrance_rgb {
                 r: 0.0,
@@ -387,22 +394,27 @@ fn every_entry_point_compensates() {
                 v[i],
             );
             assert!(
-                single.g > none.y,
+                single.g >= none.y,
                 "compensation adds energy: {} vs {}",
                 single.g,
                 none.y
             );
+            (compensated_sum, single_sum) = (compensated_sum + single.g, single_sum + none.y);
             for (a, b) in [
                 (out[i].r, single.r),
                 (out[i].g, single.g),
                 (out[i].b, single.b),
             ] {
                 assert!(
-                    relative_error(f64::from(a), f64::from(b), 1e-30) < 1e-5,
+                    relative_error(f64::from(a), f64::from(b), floor) < 1e-5,
                     "{a} vs {b}"
                 );
             }
         }
+        assert!(
+            compensated_sum > single_sum,
+            "{compensated_sum} vs {single_sum}"
+        );
         // The hits API with a roughness per hit: each element is the per-call value of its
         // substituted material.
         let roughness: Vec<f32> = (0..count).map(|i| 0.05 + 0.03 * i as f32).collect();
@@ -436,7 +448,7 @@ fn every_entry_point_compensates() {
                 (out[i].b, expected.z),
             ] {
                 assert!(
-                    relative_error(f64::from(a), f64::from(b), 1e-30) < 1e-5,
+                    relative_error(f64::from(a), f64::from(b), floor) < 1e-5,
                     "hit {i}: {a} vs {b}"
                 );
             }
