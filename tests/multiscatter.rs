@@ -72,6 +72,21 @@ fn albedo(material: &Material, cos_theta_o: f64) -> f64 {
         })
 }
 
+/// `value` is `expected` within the accuracy bound (1e-5 relative, errors below `floor`
+/// measured against it), channel by channel.
+fn assert_within_bound(value: cook_torrance_rgb, expected: Vec3, floor: f64, what: &str) {
+    for (a, b) in [
+        (value.r, expected.x),
+        (value.g, expected.y),
+        (value.b, expected.z),
+    ] {
+        assert!(
+            relative_error(f64::from(a), f64::from(b), floor) < 1e-5,
+            "{what}: {a} vs {b}"
+        );
+    }
+}
+
 /// The whole file `tables.rs`, computed.
 fn generated_tables() -> String {
     let mut out = String::from(
@@ -408,16 +423,8 @@ fn every_entry_point_compensates() {
                 none.y
             );
             (compensated_sum, single_sum) = (compensated_sum + single.g, single_sum + none.y);
-            for (a, b) in [
-                (out[i].r, single.r),
-                (out[i].g, single.g),
-                (out[i].b, single.b),
-            ] {
-                assert!(
-                    relative_error(f64::from(a), f64::from(b), floor) < 1e-5,
-                    "{a} vs {b}"
-                );
-            }
+            let single = Vec3::new(single.r, single.g, single.b);
+            assert_within_bound(out[i], single, floor, &format!("element {i}"));
         }
         assert!(
             compensated_sum > single_sum,
@@ -450,16 +457,7 @@ fn every_entry_point_compensates() {
                 ..*material
             };
             let expected = model::eval(&textured, n[i], l[i], v[i]);
-            for (a, b) in [
-                (out[i].r, expected.x),
-                (out[i].g, expected.y),
-                (out[i].b, expected.z),
-            ] {
-                assert!(
-                    relative_error(f64::from(a), f64::from(b), floor) < 1e-5,
-                    "hit {i}: {a} vs {b}"
-                );
-            }
+            assert_within_bound(out[i], expected, floor, &format!("hit {i}"));
         }
         for _ in 0..50 {
             let u = [
