@@ -27,8 +27,9 @@ STATIC_LIBS := -lgcc_s -lutil -lrt -lpthread -lm -ldl
 
 DEMO_ARGS ?= --width 1280 --height 720 --spp 16 --out out/demo.png
 TEXTURED_ARGS ?= --scene textured --width 1280 --height 720 --spp 16 --out out/textured.png
+FURNACE_ARGS ?= --scene furnace --mode path --width 960 --height 540 --spp 256 --out out/furnace.png
 
-.PHONY: all build test test-deps lint header install install-files embree demo bench clean
+.PHONY: all build test test-deps lint header install install-files embree demo bench plot clean
 
 all: build
 
@@ -103,7 +104,8 @@ demo: build embree
 	mkdir -p out
 	target/c_examples/embree_demo $(DEMO_ARGS)
 	target/c_examples/embree_demo $(TEXTURED_ARGS)
-	@echo "make demo: the pictures are out/demo.png and out/textured.png"
+	target/c_examples/embree_demo $(FURNACE_ARGS)
+	@echo "make demo: the pictures are out/demo.png, out/textured.png and out/furnace.png"
 
 # The fast-math peer is compiled on its own, as its author would; the rest as the examples are.
 bench: build
@@ -114,6 +116,10 @@ bench: build
 	    c_examples/bench.c c_examples/common/check.c target/c_examples/bench_peer.o \
 	    target/release/libcook_torrance.a $(STATIC_LIBS) -o target/c_examples/bench
 	target/c_examples/bench target/bench.json
+
+# The README's plot of the white-furnace albedo against roughness, NONE, SCALE and LOBE.
+plot:
+	$(CARGO) run --release --example albedo_plot -- docs/multiscatter_albedo.png
 
 clean:
 	$(CARGO) clean

@@ -357,8 +357,13 @@ static double measure(const job *proto, batch *batches, int threads) {
 /* The medians over REPS rounds of the rates of `count` jobs on one thread, each round timing
    every job once in turn: a slow moment of a shared machine then slows every job of a round
    alike, and the ratios of the medians stay meaningful. */
+enum { MAX_TOGETHER = 32 };
 static void measure_together(const job *jobs, int count, double *rates) {
-    double samples[16][REPS];
+    double samples[MAX_TOGETHER][REPS];
+    if (count > MAX_TOGETHER) {
+        fprintf(stderr, "bench: %d jobs measured together, at most %d\n", count, MAX_TOGETHER);
+        exit(EXIT_FAILURE);
+    }
     for (int k = 0; k < count; ++k) rate(&jobs[k], 0.02);
     for (int r = 0; r < REPS; ++r)
         for (int k = 0; k < count; ++k) samples[k][r] = rate(&jobs[k], 0.05);
@@ -558,6 +563,45 @@ int main(int argc, char **argv) {
                     racers[k].name, entry_names[racers[k].e], rates[k] * 1e-6, entry_names[racers[reference[k]].e],
                     ratio, over_batch);
         }
+    }
+    /* Energy compensation (ABI 2): SCALE and LOBE against NONE for the default and the gold
+       materials, measured together, 4096 elements, one thread: the uniform batch, the hits API
+       and the sampling batch. "time x" is this one's time over NONE's (NONE's rate over this
+       one's): how many times longer the compensated material takes. */
+    {
+        static const char *const modes[] = {"NONE", "SCALE", "LOBE"};
+        const cook_torrance_material *bases[] = {&def, &gold};
+        static const char *const base_names[] = {"default", "gold"};
+        static const entry centries[] = {AOS, HITS_ARRAYS, SAMPLE_BATCH};
+        enum { MODES = 3, BASES = 2, CENTRIES = 3, CRACERS = MODES * BASES * CENTRIES };
+        cook_torrance_material compensated[BASES][MODES];
+        job jobs[CRACERS];
+        double rates[CRACERS];
+        for (int b = 0; b < BASES; ++b)
+            for (int mode = 0; mode < MODES; ++mode) {
+                compensated[b][mode] = *bases[b];
+                compensated[b][mode].multiscatter = (uint32_t)mode;
+                for (int e = 0; e < CENTRIES; ++e) {
+                    job j = {&compensated[b][mode], mixed, centries[e], &big, 4096};
+                    jobs[(b * MODES + mode) * CENTRIES + e] = j;
+                }
+            }
+        measure_together(jobs, CRACERS, rates);
+        printf("\n%-22s %-24s %11s %8s\n", "energy compensation", "entry point", "M evals/s", "time x");
+        for (int b = 0; b < BASES; ++b)
+            for (int mode = 0; mode < MODES; ++mode)
+                for (int e = 0; e < CENTRIES; ++e) {
+                    int k = (b * MODES + mode) * CENTRIES + e, none = b * MODES * CENTRIES + e;
+                    char name[48];
+                    snprintf(name, sizeof name, "%s, %s", base_names[b], modes[mode]);
+                    printf("%-22s %-24s %11.1f %7.2fx\n", name, entry_names[centries[e]], rates[k] * 1e-6,
+                           rates[none] / rates[k]);
+                    fprintf(json, ",\n    {\"material\": \"%s\", \"multiscatter\": \"%s\", \"entry\": \"%s\", "
+                                  "\"elements\": 4096, \"threads\": 1, \"mevals_per_s\": %.3f, "
+                                  "\"time_over_none\": %.3f}",
+                            base_names[b], modes[mode], entry_names[centries[e]], rates[k] * 1e-6,
+                            rates[none] / rates[k]);
+                }
     }
     /* Sampling throughput: Beckmann and GGX with Smith masking (visible normals). */
     {

@@ -135,6 +135,11 @@
 #define COOK_TORRANCE_LOBE_SPECULAR 1
 
 /**
+ * The multiscatter lobe of `COOK_TORRANCE_MULTISCATTER_LOBE` (ABI 2).
+ */
+#define COOK_TORRANCE_LOBE_MULTISCATTER 2
+
+/**
  * The result of every fallible function. Values are never reused or renumbered.
  */
 enum cook_torrance_status
@@ -390,7 +395,8 @@ typedef struct cook_torrance_sample_result {
      */
     float pdf;
     /**
-     * `COOK_TORRANCE_LOBE_DIFFUSE` or `COOK_TORRANCE_LOBE_SPECULAR`.
+     * `COOK_TORRANCE_LOBE_DIFFUSE`, `COOK_TORRANCE_LOBE_SPECULAR` or (ABI 2, `LOBE` materials)
+     * `COOK_TORRANCE_LOBE_MULTISCATTER`.
      */
     uint32_t lobe;
 } cook_torrance_sample_result;
@@ -702,7 +708,11 @@ cook_torrance_status cook_torrance_eval_batch_indexed(const struct cook_torrance
  * Lobes and strategies: the diffuse lobe is chosen with probability `Y(kd)/(Y(kd) +
  * Y(ks·F(n·v)))` (luminances; 1 when both are 0) and sampled cosine-weighted; a specular lobe
  * (of two, by `weight2`) samples the visible normals for Smith masking with Beckmann (Jakob
- * 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. `out->pdf` is the exact density of
+ * 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. A `COOK_TORRANCE_MULTISCATTER_LOBE`
+ * material adds its multiscatter lobe (`out->lobe` `COOK_TORRANCE_LOBE_MULTISCATTER`),
+ * sampled cosine-weighted; its three lobes are chosen in proportion to `Y(kd)`, `Y(ks·F(n·v))
+ * E(n·v)` and the multiscatter lobe's albedo `Y(ks·F_ms (1 − E(n·v)))` (the README's
+ * "Importance sampling"). `out->pdf` is the exact density of
  * `out->l` over solid angle, lobe choices included: exactly `cook_torrance_pdf(m, n, out->l,
  * v)` at the caller's own `n` and `v`, and `out->weight = eval(m, n, out->l, v)/pdf`, whatever
  * their lengths (they are normalized in double precision). A lobe of probability 0 is never

@@ -702,42 +702,81 @@ fn basic_and_a_tiny_render_are_clean_under_valgrind() {
 
 #[test]
 fn path_traced_furnace_shows_the_quadrature_albedo() {
+    use cook_torrance::model::multiscatter::quadrature::furnace_albedo;
+    use cook_torrance::model::{Distribution, Fresnel, Masking, Multiscatter};
     if demo().is_none() {
         return;
     }
+    let size = ["--width", "192", "--height", "108"];
+    let spheres = layout(&[&["--scene", "furnace"][..], &size].concat());
+    assert_eq!(
+        spheres.len(),
+        12,
+        "a row of 4 roughnesses per compensation mode"
+    );
     let args = [
-        "--scene", "furnace", "--mode", "path", "--width", "33", "--height", "33", "--spp", "1024",
-    ];
+        &["--scene", "furnace", "--mode", "path", "--spp", "2048"][..],
+        &size,
+    ]
+    .concat();
     let picture = image::open(render("furnace-exr", &args))
         .unwrap()
         .to_rgb32f();
-    // The centre of the sphere is seen at normal incidence: the pixel is E(μ = 1).
-    let mut sum = 0.0f64;
-    for y in 15..18 {
-        for x in 15..18 {
-            sum += picture.get_pixel(x, y).0[1] as f64;
-        }
-    }
-    let measured = sum / 9.0;
-    // The directional albedo of the furnace material by quadrature of eval (no sampling).
-    let m = Material {
-        distribution: cook_torrance::model::Distribution::Ggx,
-        masking: cook_torrance::model::Masking::Smith,
-        fresnel: cook_torrance::model::Fresnel::One,
+    let published = Material {
+        distribution: Distribution::Ggx,
+        masking: Masking::Smith,
+        fresnel: Fresnel::One,
         roughness: 0.5,
         diffuse: Vec3::ZERO,
         ..Material::DEFAULT
     };
-    let e = support::quadrature::albedo(&m, Vec3::Z, 1500);
+    let e = furnace_albedo(&published, 1.0).x;
     assert!(
         (e - 0.6878).abs() < 2e-3,
         "quadrature {e} vs the published 0.6878"
     );
-    eprintln!("furnace: pixel {measured:.5}, quadrature albedo {e:.5}");
-    assert!(
-        (measured - e).abs() < 0.01 * e,
-        "furnace pixel {measured}, albedo {e}"
-    );
+    for sphere in &spheres {
+        // The centre of a sphere is seen at normal incidence: its pixels show E(μ = 1).
+        let (cx, cy) = (sphere.x.floor() as u32, sphere.y.floor() as u32);
+        assert!(sphere.r > 7.0, "{} px: too small to measure", sphere.r);
+        let mut sum = 0.0f64;
+        for y in cy - 1..=cy + 1 {
+            for x in cx - 1..=cx + 1 {
+                sum += f64::from(picture.get_pixel(x, y).0[1]);
+            }
+        }
+        let measured = sum / 9.0;
+        let multiscatter = match sphere.preset.as_str() {
+            "none" => Multiscatter::None,
+            "scale" => Multiscatter::Scale,
+            "lobe" => Multiscatter::Lobe,
+            other => panic!("a furnace sphere named {other}"),
+        };
+        // The directional albedo of the sphere's material by quadrature of eval (no sampling).
+        let material = Material {
+            roughness: sphere.m,
+            multiscatter,
+            ..published
+        };
+        let e = furnace_albedo(&material, 1.0).x;
+        eprintln!(
+            "furnace {multiscatter:?} m {}: pixel {measured:.4}, quadrature albedo {e:.4}",
+            sphere.m
+        );
+        assert!(
+            (measured - e).abs() < 0.01 * e,
+            "{multiscatter:?} m {}: pixel {measured}, albedo {e}",
+            sphere.m
+        );
+        if multiscatter != Multiscatter::None {
+            // The contract's [0.99, 1], plus the tables' interpolation error and the noise.
+            assert!(
+                (0.99..1.002).contains(&e) && measured > 0.985,
+                "{multiscatter:?} m {}: pixel {measured}, albedo {e}",
+                sphere.m
+            );
+        }
+    }
     // Path mode renders the default scene too.
     let out = render(
         "path-png",

@@ -5,7 +5,7 @@
 mod support;
 
 use cook_torrance::ffi::*;
-use cook_torrance::model::{self, Distribution, Fresnel, Lobe, Masking, Material};
+use cook_torrance::model::{self, Distribution, Fresnel, Masking, Material, Multiscatter};
 use cook_torrance_status as S;
 use glam::Vec3;
 use support::reference::{self as r, V};
@@ -381,25 +381,50 @@ fn grazing_mirror_configurations_keep_their_peak() {
 #[test]
 fn a_lobe_of_probability_zero_is_never_chosen() {
     let below_one = 1.0f32.next_down();
+    let none = Multiscatter::None;
+    let lobe = Multiscatter::Lobe;
     let mixtures = [
-        ("diffuse only", Vec3::splat(0.5), Vec3::ZERO, 0.0),
-        ("specular only", Vec3::ZERO, Vec3::ONE, 0.0),
-        ("both", Vec3::splat(0.5), Vec3::ONE, 0.0),
-        ("two lobes", Vec3::splat(0.5), Vec3::ONE, 0.5),
-        ("second lobe only", Vec3::ZERO, Vec3::ONE, 1.0),
-        ("black", Vec3::ZERO, Vec3::ZERO, 0.0),
+        ("diffuse only", Vec3::splat(0.5), Vec3::ZERO, 0.0, none),
+        ("specular only", Vec3::ZERO, Vec3::ONE, 0.0, none),
+        ("both", Vec3::splat(0.5), Vec3::ONE, 0.0, none),
+        ("two lobes", Vec3::splat(0.5), Vec3::ONE, 0.5, none),
+        ("second lobe only", Vec3::ZERO, Vec3::ONE, 1.0, none),
+        ("black", Vec3::ZERO, Vec3::ZERO, 0.0, none),
+        ("three lobes", Vec3::splat(0.5), Vec3::ONE, 0.0, lobe),
+        ("multiscatter, no diffuse", Vec3::ZERO, Vec3::ONE, 0.5, lobe),
+        (
+            "multiscatter diffuse only",
+            Vec3::splat(0.5),
+            Vec3::ZERO,
+            0.0,
+            lobe,
+        ),
+        ("multiscatter black", Vec3::ZERO, Vec3::ZERO, 0.0, lobe),
     ];
-    for (name, diffuse, specular, weight2) in mixtures {
+    for (name, diffuse, specular, weight2, multiscatter) in mixtures {
         let material = Material {
             diffuse,
             specular,
             weight2,
+            multiscatter,
+            roughness: 0.8,
             masking: Masking::Smith,
             fresnel: Fresnel::Schlick,
             ..Material::DEFAULT
         };
         for v in [Vec3::Z, Vec3::new(0.5, 0.0, 1.0), Vec3::new(1.0, 0.0, 0.01)] {
-            let p_d = model::sample::diffuse_probability(&material, v.normalize().z);
+            let p = model::sample::lobe_probabilities(&material, v.normalize().z);
+            assert!(
+                (p.iter().sum::<f32>() - 1.0).abs() < 1e-6 && p.iter().all(|&p| p >= 0.0),
+                "{name}: {p:?}"
+            );
+            // The multiscatter lobe exists exactly for LOBE materials with a specular part.
+            assert_eq!(
+                p[2] > 0.0,
+                multiscatter == lobe && specular != Vec3::ZERO,
+                "{name}"
+            );
+            let (p_d, p_cosine) = (p[0], p[0] + p[2]);
             for u0 in [
                 0.0f32,
                 -0.0,
@@ -408,16 +433,16 @@ fn a_lobe_of_probability_zero_is_never_chosen() {
                 p_d,
                 p_d.next_down(),
                 p_d.next_up().min(1.0),
+                p_cosine,
+                p_cosine.next_down(),
+                p_cosine.next_up().min(1.0),
             ] {
                 for u in [[u0, 0.5, 0.5], [u0, 0.0, 0.0], [u0, 1.0, below_one]] {
                     let s = model::sample(&material, Vec3::Z, v, u);
-                    let chosen = match s.lobe {
-                        Lobe::Diffuse => p_d,
-                        Lobe::Specular => 1.0 - p_d,
-                    };
+                    let chosen = p[s.lobe as usize];
                     assert!(
                         chosen > 0.0,
-                        "{name}, v = {v}, u = {u:?}: {s:?} (p_d = {p_d})"
+                        "{name}, v = {v}, u = {u:?}: {s:?} (p = {p:?})"
                     );
                     assert!(
                         s.pdf.is_finite() && s.weight.is_finite(),

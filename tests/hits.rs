@@ -866,7 +866,7 @@ fn version_one_functions_refuse_anisotropic_materials_and_name_the_tangent_funct
 #[test]
 fn abi_two_material_fields_are_validated() {
     let base = Material::DEFAULT;
-    let cases: [(Material, &str); 6] = [
+    let cases: [(Material, &str); 5] = [
         (
             Material {
                 roughness_y: -0.1,
@@ -893,13 +893,6 @@ fn abi_two_material_fields_are_validated() {
             Material {
                 multiscatter: model::Multiscatter::Scale,
                 distribution: Distribution::BlinnPhong,
-                ..base
-            },
-            "multiscatter",
-        ),
-        (
-            Material {
-                multiscatter: model::Multiscatter::Lobe,
                 ..base
             },
             "multiscatter",

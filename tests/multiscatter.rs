@@ -7,7 +7,7 @@ mod support;
 
 use cook_torrance::ffi::*;
 use cook_torrance::model::multiscatter::quadrature::{
-    average_of_row, compute_table, half_vector_integral, table_cell, white_lobe,
+    average_of_row, compute_table, furnace_albedo, half_vector_integral, table_cell, white_lobe,
 };
 use cook_torrance::model::multiscatter::{
     AlbedoTable, COS_NODES, ROUGHNESS_NODES, cos_theta_of_node, roughness_of_node,
@@ -42,34 +42,6 @@ fn view(cos_theta_o: f64) -> Vec3 {
         0.0,
         cos_theta_o as f32,
     )
-}
-
-/// The albedo (first channel) of `material`'s specular part, compensation included, by the
-/// half-vector rule, plus its multiscatter part when that is a lobe of its own (smooth: a
-/// rule uniform over the hemisphere).
-fn albedo(material: &Material, cos_theta_o: f64) -> f64 {
-    let specular = half_vector_integral::<48, 48>(
-        material.distribution,
-        material.roughness,
-        cos_theta_o,
-        |l, v| {
-            let t = eval_terms(material, Vec3::Z, l, v);
-            if material.multiscatter == Multiscatter::Lobe {
-                t.specular
-            } else {
-                t.specular + t.multiscatter
-            }
-        },
-    )
-    .x;
-    if material.multiscatter != Multiscatter::Lobe {
-        return specular;
-    }
-    let v = view(cos_theta_o);
-    specular
-        + support::quadrature::hemisphere_integral(400, |l| {
-            f64::from(eval_terms(material, Vec3::Z, l, v).multiscatter.x)
-        })
 }
 
 /// `value` is `expected` within the accuracy bound (1e-5 relative, errors below `floor`
@@ -215,7 +187,7 @@ fn compensated_lobes_pass_the_white_furnace() {
                         multiscatter: mode,
                         ..white_lobe(distribution, masking, m)
                     };
-                    let e = albedo(&material, mu);
+                    let e = furnace_albedo(&material, mu).x;
                     assert!(
                         (0.99..=1.002).contains(&e),
                         "{mode:?} {name} m {m} μ_o {mu}: albedo {e}"
@@ -239,7 +211,10 @@ fn compensation_of_a_smooth_lobe_is_small() {
                     multiscatter: mode,
                     ..single
                 };
-                let (a, b) = (albedo(&single, mu), albedo(&compensated, mu));
+                let (a, b) = (
+                    furnace_albedo(&single, mu).x,
+                    furnace_albedo(&compensated, mu).x,
+                );
                 assert!(
                     b >= a && b <= a * 1.02,
                     "{mode:?} {name} μ_o {mu}: {a} -> {b}"
@@ -298,57 +273,72 @@ fn compensated_gold_is_brighter_and_keeps_its_hue() {
         .find(|p| p.name == "gold")
         .expect("the gold preset")
         .material;
-    for m in [0.5, 1.0] {
-        for mu in [0.3, 0.7, 1.0] {
-            let single = Material {
-                roughness: m,
-                diffuse: Vec3::ZERO,
-                ..gold
-            };
-            let compensated = Material {
-                multiscatter: Multiscatter::Scale,
-                ..single
-            };
-            let rgb = |material: &Material| {
-                half_vector_integral::<32, 32>(material.distribution, m, mu, |l, v| {
-                    model::eval(material, Vec3::Z, l, v)
-                })
-            };
-            let (a, b) = (rgb(&single), rgb(&compensated));
-            assert!(
-                b.x > a.x && b.y > a.y && b.z > a.z,
-                "m {m} μ {mu}: {a} -> {b}"
-            );
-            if m > 0.5 {
-                continue;
-            }
-            for (x, y) in [(a.x / a.y, b.x / b.y), (a.z / a.y, b.z / b.y)] {
-                assert!(
-                    relative_error(y, x, 0.0) < 0.08,
-                    "m {m} μ {mu}: hue {a} -> {b}"
+    for mode in [Multiscatter::Scale, Multiscatter::Lobe] {
+        for m in [0.5, 1.0] {
+            let mut hue_change = 0.0f64;
+            for mu in [0.3, 0.7, 1.0] {
+                let single = Material {
+                    roughness: m,
+                    diffuse: Vec3::ZERO,
+                    ..gold
+                };
+                let compensated = Material {
+                    multiscatter: mode,
+                    ..single
+                };
+                let (a, b) = (
+                    furnace_albedo(&single, mu),
+                    furnace_albedo(&compensated, mu),
                 );
+                assert!(
+                    b.x > a.x && b.y > a.y && b.z > a.z,
+                    "{mode:?} m {m} μ {mu}: {a} -> {b}"
+                );
+                for (x, y) in [(a.x / a.y, b.x / b.y), (a.z / a.y, b.z / b.y)] {
+                    hue_change = hue_change.max(relative_error(y, x, 0.0));
+                    assert!(
+                        m > 0.5 || relative_error(y, x, 0.0) < 0.08,
+                        "{mode:?} m {m} μ {mu}: hue {a} -> {b}"
+                    );
+                }
             }
+            eprintln!("gold {mode:?} m {m}: channel ratios change by up to {hue_change:.3}");
         }
     }
 }
 
-/// `SCALE` through every entry point: the batches and the hits API give the per-call value,
-/// and sampling's weight is `eval / pdf` (the sampled directions do not change).
+/// `SCALE` and `LOBE` through every entry point: the batches and the hits API give the
+/// per-call value, sampling's weight is `eval / pdf` (`SCALE` draws the directions of the
+/// single lobe, `LOBE` adds its multiscatter lobe), and the sampling batch draws the per-call
+/// samples.
 #[test]
 fn every_entry_point_compensates() {
     let mut rng = support::rng::Rng::new(5);
-    let materials: Vec<Material> = KINDS
-        .iter()
-        .map(|&(distribution, masking, _)| Material {
-            multiscatter: Multiscatter::Scale,
-            distribution,
-            masking,
-            roughness: 0.6,
-            weight2: 0.25,
-            roughness2: 0.1,
-            ..Material::DEFAULT
-        })
-        .collect();
+    // SCALE on the default dielectric; LOBE on gold with a diffuse term (a dielectric's
+    // multiscatter lobe is a fraction of a percent of its albedo, rarely drawn).
+    let gold = Material {
+        diffuse: Vec3::splat(0.2),
+        ..Material::preset("gold").unwrap()
+    };
+    let materials: Vec<Material> = [
+        (Multiscatter::Scale, Material::DEFAULT),
+        (Multiscatter::Lobe, gold),
+    ]
+    .into_iter()
+    .flat_map(|(multiscatter, base)| {
+        KINDS
+            .iter()
+            .map(move |&(distribution, masking, _)| Material {
+                multiscatter,
+                distribution,
+                masking,
+                roughness: 0.6,
+                weight2: 0.25,
+                roughness2: 0.1,
+                ..base
+            })
+    })
+    .collect();
     for material in &materials {
         let raw: cook_torrance_material = material.into();
         assert_eq!(unsafe { cook_torrance_material_validate(&raw) }, S::Ok);
@@ -459,7 +449,10 @@ fn every_entry_point_compensates() {
             let expected = model::eval(&textured, n[i], l[i], v[i]);
             assert_within_bound(out[i], expected, floor, &format!("hit {i}"));
         }
-        for _ in 0..50 {
+        // Sampling: weight = eval/pdf, and the multiscatter lobe drawn for LOBE only, as often
+        // as its probability says.
+        let (mut multiscatter_samples, mut expected) = (0, 0.0f64);
+        for _ in 0..200 {
             let u = [
                 rng.uniform() as f32,
                 rng.uniform() as f32,
@@ -467,6 +460,8 @@ fn every_entry_point_compensates() {
             ];
             let w = v[rng.below(count)];
             let s = model::sample(material, Vec3::Z, w, u);
+            multiscatter_samples += usize::from(s.lobe == model::Lobe::Multiscatter);
+            expected += f64::from(model::sample::lobe_probabilities(material, w.normalize().z)[2]);
             if s.pdf > 0.0 {
                 let value = model::eval(material, Vec3::Z, s.l, w);
                 let expected = value / s.pdf;
@@ -480,15 +475,48 @@ fn every_entry_point_compensates() {
                 }
             }
         }
+        assert_eq!(
+            multiscatter_samples > 0,
+            material.multiscatter == Multiscatter::Lobe,
+            "{multiscatter_samples} multiscatter samples of {:?}",
+            material.multiscatter
+        );
+        assert!(
+            (multiscatter_samples as f64 - expected).abs() <= 5.0 * expected.sqrt() + 1.0,
+            "{multiscatter_samples} multiscatter samples, {expected:.1} expected"
+        );
+        // The sampling batch draws what the per-call function draws, lobes included.
+        let u: Vec<f32> = (0..3 * count).map(|_| rng.uniform() as f32).collect();
+        let mut samples = vec![cook_torrance_sample_result::default(); count];
+        let status = unsafe {
+            cook_torrance_sample_batch(
+                &raw,
+                nc.as_ptr(),
+                vc.as_ptr(),
+                u.as_ptr(),
+                samples.as_mut_ptr(),
+                count,
+            )
+        };
+        assert_eq!(status, S::Ok);
+        for (i, got) in samples.iter().enumerate() {
+            let want = model::sample(material, n[i], v[i], [u[3 * i], u[3 * i + 1], u[3 * i + 2]]);
+            assert_eq!(got.lobe, want.lobe as u32, "sample {i}");
+            assert!(
+                relative_error(f64::from(got.pdf), f64::from(want.pdf), 1e-30) < 1e-4,
+                "sample {i}: {got:?} vs {want:?}"
+            );
+        }
     }
 }
 
-/// What is not implemented or not defined is refused, naming the field.
+/// What is not defined is refused, naming the field.
 #[test]
 fn undefined_compensation_is_refused() {
     for material in [
         Material {
             multiscatter: Multiscatter::Lobe,
+            form: model::Form::Tog1982,
             ..Material::DEFAULT
         },
         Material {

@@ -1,11 +1,11 @@
 //! Importance sampling: chi-square goodness of fit of `sample` against `pdf` for every
 //! distribution × masking × roughness × incidence (and a diffuse + specular and a two-lobe
-//! material), `pdf(sample.l) = sample.pdf`, `weight = eval/pdf`, and the Monte Carlo albedo
+//! material, and the multiscatter lobe of `LOBE`), `pdf(sample.l) = sample.pdf`, `weight = eval/pdf`, and the Monte Carlo albedo
 //! against a quadrature of `eval`.
 
 mod support;
 
-use cook_torrance::model::{self, Distribution, Fresnel, Masking, Material};
+use cook_torrance::model::{self, Distribution, Fresnel, Masking, Material, Multiscatter};
 use glam::Vec3;
 use support::chi2;
 use support::combinations::{DISTRIBUTIONS, MASKINGS};
@@ -106,6 +106,38 @@ fn cases() -> Vec<Case> {
         diffuse: Vec3::ZERO,
         ..Material::DEFAULT
     };
+    // The multiscatter lobe of LOBE, drawn beside a diffuse and a specular lobe (F = 1, so
+    // that it is drawn often), and beside two specular lobes.
+    let lobe = Material {
+        distribution: Distribution::Ggx,
+        masking: Masking::Smith,
+        roughness: 0.7,
+        fresnel: Fresnel::One,
+        diffuse: Vec3::splat(0.3),
+        multiscatter: Multiscatter::Lobe,
+        ..Material::DEFAULT
+    };
+    let two_lobes_and_multiscatter = Material {
+        fresnel: Fresnel::Conductor,
+        roughness: 1.0,
+        roughness2: 0.2,
+        weight2: 0.3,
+        diffuse: Vec3::ZERO,
+        multiscatter: Multiscatter::Lobe,
+        ..Material::preset("gold").unwrap()
+    };
+    for deg in [0.0, 60.0, 85.0] {
+        out.push(Case {
+            name: format!("LOBE + diffuse θ={deg}°"),
+            m: lobe,
+            v: view(deg),
+        });
+        out.push(Case {
+            name: format!("LOBE two lobes gold θ={deg}°"),
+            m: two_lobes_and_multiscatter,
+            v: view(deg),
+        });
+    }
     for deg in [0.0, 60.0] {
         out.push(Case {
             name: format!("diffuse + specular θ={deg}°"),
@@ -277,6 +309,27 @@ fn monte_carlo_albedo_matches_a_quadrature_of_eval() {
             10.0,
         ),
         (Material::preset("gold").unwrap(), 45.0),
+        // The multiscatter lobe: with F = 1 the lobes together reflect everything.
+        (
+            Material {
+                distribution: Distribution::Ggx,
+                masking: Masking::Smith,
+                roughness: 0.9,
+                fresnel: Fresnel::One,
+                diffuse: Vec3::ZERO,
+                multiscatter: Multiscatter::Lobe,
+                ..Material::DEFAULT
+            },
+            40.0,
+        ),
+        (
+            Material {
+                roughness: 0.6,
+                multiscatter: Multiscatter::Lobe,
+                ..Material::preset("gold").unwrap()
+            },
+            70.0,
+        ),
     ] {
         let v = view(deg);
         let n = 400_000u64;

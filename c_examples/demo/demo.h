@@ -37,6 +37,8 @@ int parse_options(int argc, char **argv, options *o);
 /* The sphere grid: a column per preset, a row per roughness. Row TOG_ROW, in front and set
  * apart, is the TOG 1982 row; the others go back from m = 0.05. */
 enum { COLUMNS = 7, ROWS = 6, MAX_MATERIALS = COLUMNS * ROWS + 3, LIGHTS = 3, TOG_ROW = 0 };
+/* The furnace: a column per roughness, a row per energy compensation (NONE, SCALE, LOBE). */
+enum { FURNACE_COLUMNS = 4, FURNACE_ROWS = 3 };
 extern const char *const column_presets[COLUMNS];
 extern const float row_roughness[ROWS];
 

@@ -6,8 +6,10 @@
  * whose specular term is four times the physical one. Three point lights and an ambient term
  * light it, the lecture's  I = amb + dif + k_s I_s S.  A mesh from an OBJ file can replace the
  * spheres; `--scene textured` shows brushed (anisotropic) metals on a ground whose roughness and
- * colour follow a procedural map of puddles; `--scene furnace` shows one sphere under a uniform
- * white sky.
+ * colour follow a procedural map of puddles; `--scene furnace` shows GGX spheres of F = 1 under a
+ * uniform white sky, a column per roughness (0.25 to 1) and a row per energy compensation
+ * (NONE, SCALE, LOBE): with --mode path the uncompensated row darkens as m grows, the others
+ * stay white.
  *
  * What it shows, step by step, and where:
  *   1. an Embree device and scene, spheres as RTC_GEOMETRY_TYPE_SPHERE_POINT and triangles

@@ -126,32 +126,49 @@ static int build_textured(scene *s) {
     return 1;
 }
 
-/* The white furnace: one sphere of GGX (alpha 0.5, Smith, F = 1, no diffuse term) under a sky
- * of radiance 1 from every direction, no lights. A pixel then shows the material's
- * directional albedo at its view angle: 0.6878 at the centre, where the view is normal. */
+/* The white furnace: spheres of GGX (Smith, F = 1, no diffuse term) under a sky of radiance
+ * 1 from every direction, no lights; a column per roughness, a row per energy compensation
+ * (NONE at the top, SCALE, LOBE). The pixel at the centre of a sphere sees it at normal
+ * incidence and shows the directional albedo E(1): 0.6878 for NONE at m = 0.5, and 1 for
+ * SCALE and LOBE up to their tables' accuracy. The spheres stand far apart (radius 0.35, 1.5
+ * apart), so that each sees the others only near its horizon. */
+static const float furnace_roughness[FURNACE_COLUMNS] = {0.25f, 0.5f, 0.75f, 1.0f};
+static const char *const furnace_modes[FURNACE_ROWS] = {"none", "scale", "lobe"};
+
 static int build_furnace(scene *s) {
+    s->sphere_count = FURNACE_COLUMNS * FURNACE_ROWS;
     RTCGeometry g = rtcNewGeometry(s->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-    float *p = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1);
-    s->sphere_data = malloc(4 * sizeof(float));
+    float *p = rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), s->sphere_count);
+    s->sphere_data = malloc(4 * sizeof(float) * s->sphere_count);
     if (!p || !s->sphere_data) { rtcReleaseGeometry(g); return 0; }
-    const float sphere[4] = {0.0f, 0.0f, 0.0f, 1.0f};
-    memcpy(p, sphere, sizeof sphere);
-    memcpy(s->sphere_data, sphere, sizeof sphere);
-    s->sphere_count = 1;
-    s->sphere_names[0] = "furnace";
+    for (unsigned row = 0; row < FURNACE_ROWS; ++row) {
+        for (unsigned col = 0; col < FURNACE_COLUMNS; ++col) {
+            unsigned k = row * FURNACE_COLUMNS + col;
+            cook_torrance_material *m = &s->materials[k];
+            if (!ok(cook_torrance_material_default(m))) { rtcReleaseGeometry(g); return 0; }
+            m->distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
+            m->masking = COOK_TORRANCE_MASKING_SMITH;
+            m->fresnel = COOK_TORRANCE_FRESNEL_ONE;
+            m->roughness = furnace_roughness[col];
+            m->diffuse = rgb3(0.0f, 0.0f, 0.0f);
+            /* COOK_TORRANCE_MULTISCATTER_NONE, _SCALE and _LOBE are 0, 1 and 2. */
+            m->multiscatter = row;
+            s->sphere_names[k] = furnace_modes[row];
+            float *c = s->sphere_data + 4 * k;
+            c[0] = ((float)col - 0.5f * (FURNACE_COLUMNS - 1)) * 1.5f;
+            c[1] = (0.5f * (FURNACE_ROWS - 1) - (float)row) * 1.5f;
+            c[2] = 0.0f;
+            c[3] = 0.35f;
+            memcpy(p + 4 * k, c, 4 * sizeof(float));
+        }
+    }
+    s->material_count = s->sphere_count;
     rtcCommitGeometry(g);
     s->spheres_geom = rtcAttachGeometry(s->scene, g);
     rtcReleaseGeometry(g);
-    cook_torrance_material *m = &s->materials[s->material_count++];
-    if (cook_torrance_material_default(m) != COOK_TORRANCE_STATUS_OK) return 0;
-    m->distribution = COOK_TORRANCE_DISTRIBUTION_GGX;
-    m->masking = COOK_TORRANCE_MASKING_SMITH;
-    m->fresnel = COOK_TORRANCE_FRESNEL_ONE;
-    m->roughness = 0.5f;
-    m->diffuse = rgb3(0.0f, 0.0f, 0.0f);
-    s->eye = v3(0.0f, 0.0f, -4.0f);
+    s->eye = v3(0.0f, 0.0f, -9.0f);
     s->look_at = v3(0.0f, 0.0f, 0.0f);
-    s->fov_y = 35.0f;
+    s->fov_y = 30.0f;
     s->light_count = 0;
     s->uniform_sky = 1;
     return 1;

@@ -382,13 +382,13 @@ trait Family {
     type Entry;
     /// The entry point of `D`, `G`, `F` on `isa`.
     fn entry<const D: u32, const G: u32, const F: u32>(isa: Isa) -> Self::Entry;
-    /// The entry point of `D`, `G` on `isa` for a material with `multiscatter`: its Fresnel
-    /// term matched at each use ([`ANY_FRESNEL`]), on AVX2 for AVX-512 processors too (the two
-    /// compute the same bits). The compensation is compiled into these kernels only (the
-    /// kernels of [`Family::entry`] have `M` false: see `eval_reflection`): in every one of all
-    /// four Fresnel terms and both instruction sets it doubled the crate's build time and its
-    /// memory. For the same reason there are no compensated packet kernels yet: the hits API
-    /// and the sampling batches compute such materials with the per-call functions.
+    /// The entry point of `D`, `G` on `isa` for a material with `multiscatter` (Beckmann or
+    /// GGX): its Fresnel term matched at each use ([`ANY_FRESNEL`]). The compensation is
+    /// compiled into these kernels only (the kernels of [`Family::entry`] have `M` false: see
+    /// `eval_reflection`): in every one of all four Fresnel terms and both instruction sets it
+    /// doubled the crate's build time and its memory. For the same reason there are no
+    /// compensated packet kernels yet: the hits API and the sampling batches compute such
+    /// materials with the per-call functions.
     fn compensated<const D: u32, const G: u32>(isa: Isa) -> Self::Entry;
 }
 
@@ -422,7 +422,9 @@ family!(Batches, Kernel, |isa| match isa {
     _ => portable::<D, G, F, false>,
 }, compensated: |isa| match isa {
     #[cfg(target_arch = "x86_64")]
-    Isa::Avx2 | Isa::Avx512 => avx2::<D, G, ANY_FRESNEL, true>,
+    Isa::Avx2 => avx2::<D, G, ANY_FRESNEL, true>,
+    #[cfg(target_arch = "x86_64")]
+    Isa::Avx512 => avx512::<D, G, ANY_FRESNEL, true>,
     _ => portable::<D, G, ANY_FRESNEL, true>,
 });
 // The portable path computes packets element by element with the per-call functions (which it
@@ -461,23 +463,41 @@ fn by_distribution<K: Family>(isa: Isa, material: &Material) -> K::Entry {
     match material.distribution {
         Distribution::Beckmann => by_masking::<K, { Distribution::Beckmann as u32 }>(isa, material),
         Distribution::Ggx => by_masking::<K, { Distribution::Ggx as u32 }>(isa, material),
-        Distribution::BlinnPhong => {
-            by_masking::<K, { Distribution::BlinnPhong as u32 }>(isa, material)
-        }
+        // Blinn–Phong has no compensation (validation refuses it): no compensated kernels.
+        Distribution::BlinnPhong => match material.masking {
+            Masking::VCavity => {
+                by_fresnel::<K, { Distribution::BlinnPhong as u32 }, { Masking::VCavity as u32 }>(
+                    isa, material,
+                )
+            }
+            Masking::Smith => {
+                by_fresnel::<K, { Distribution::BlinnPhong as u32 }, { Masking::Smith as u32 }>(
+                    isa, material,
+                )
+            }
+        },
     }
 }
 
 fn by_masking<K: Family, const D: u32>(isa: Isa, material: &Material) -> K::Entry {
     match material.masking {
-        Masking::VCavity => by_fresnel::<K, D, { Masking::VCavity as u32 }>(isa, material),
-        Masking::Smith => by_fresnel::<K, D, { Masking::Smith as u32 }>(isa, material),
+        Masking::VCavity => by_compensation::<K, D, { Masking::VCavity as u32 }>(isa, material),
+        Masking::Smith => by_compensation::<K, D, { Masking::Smith as u32 }>(isa, material),
+    }
+}
+
+fn by_compensation<K: Family, const D: u32, const G: u32>(
+    isa: Isa,
+    material: &Material,
+) -> K::Entry {
+    if material.multiscatter == Multiscatter::None {
+        by_fresnel::<K, D, G>(isa, material)
+    } else {
+        K::compensated::<D, G>(isa)
     }
 }
 
 fn by_fresnel<K: Family, const D: u32, const G: u32>(isa: Isa, material: &Material) -> K::Entry {
-    if material.multiscatter != Multiscatter::None {
-        return K::compensated::<D, G>(isa);
-    }
     match material.fresnel {
         Fresnel::Dielectric => K::entry::<D, G, { Fresnel::Dielectric as u32 }>(isa),
         Fresnel::Conductor => K::entry::<D, G, { Fresnel::Conductor as u32 }>(isa),

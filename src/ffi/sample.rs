@@ -20,7 +20,11 @@ use std::os::raw::c_float;
 /// Lobes and strategies: the diffuse lobe is chosen with probability `Y(kd)/(Y(kd) +
 /// Y(ks·F(n·v)))` (luminances; 1 when both are 0) and sampled cosine-weighted; a specular lobe
 /// (of two, by `weight2`) samples the visible normals for Smith masking with Beckmann (Jakob
-/// 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. `out->pdf` is the exact density of
+/// 2014) or GGX (Heitz 2018), and `D(h)(n·h)` otherwise. A `COOK_TORRANCE_MULTISCATTER_LOBE`
+/// material adds its multiscatter lobe (`out->lobe` `COOK_TORRANCE_LOBE_MULTISCATTER`),
+/// sampled cosine-weighted; its three lobes are chosen in proportion to `Y(kd)`, `Y(ks·F(n·v))
+/// E(n·v)` and the multiscatter lobe's albedo `Y(ks·F_ms (1 − E(n·v)))` (the README's
+/// "Importance sampling"). `out->pdf` is the exact density of
 /// `out->l` over solid angle, lobe choices included: exactly `cook_torrance_pdf(m, n, out->l,
 /// v)` at the caller's own `n` and `v`, and `out->weight = eval(m, n, out->l, v)/pdf`, whatever
 /// their lengths (they are normalized in double precision). A lobe of probability 0 is never

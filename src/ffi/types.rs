@@ -275,7 +275,8 @@ pub struct cook_torrance_sample_result {
     pub weight: cook_torrance_rgb,
     /// The solid-angle density of `l`; 0 when the sample failed.
     pub pdf: c_float,
-    /// `COOK_TORRANCE_LOBE_DIFFUSE` or `COOK_TORRANCE_LOBE_SPECULAR`.
+    /// `COOK_TORRANCE_LOBE_DIFFUSE`, `COOK_TORRANCE_LOBE_SPECULAR` or (ABI 2, `LOBE` materials)
+    /// `COOK_TORRANCE_LOBE_MULTISCATTER`.
     pub lobe: u32,
 }
 

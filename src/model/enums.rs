@@ -61,8 +61,8 @@ macro_rules! abi_enums {
                 One = 3 => COOK_TORRANCE_FRESNEL_ONE,
             }
             /// Energy compensation of the specular lobes for light scattered more than once
-            /// between microfacets (ABI 2). Only `NONE` is evaluated by this version; the
-            /// others are part of the layout and are refused (`INVALID_MATERIAL`).
+            /// between microfacets (ABI 2): defined for the physical form of Beckmann and GGX,
+            /// elsewhere `INVALID_MATERIAL`.
             Multiscatter {
                 /// Single scattering, as in ABI 1. The default.
                 None = 0 => COOK_TORRANCE_MULTISCATTER_NONE,
@@ -77,6 +77,8 @@ macro_rules! abi_enums {
                 Diffuse = 0 => COOK_TORRANCE_LOBE_DIFFUSE,
                 /// One of the specular lobes.
                 Specular = 1 => COOK_TORRANCE_LOBE_SPECULAR,
+                /// The multiscatter lobe of `COOK_TORRANCE_MULTISCATTER_LOBE` (ABI 2).
+                Multiscatter = 2 => COOK_TORRANCE_LOBE_MULTISCATTER,
             }
         }
     };

@@ -304,18 +304,56 @@ fn lobe_compensation<R: Lanes>(
     shared: &Shared,
     j: usize,
 ) -> V3<R> {
-    let (table, m) = (shared.table, lobes.m[j]);
+    let row = shared.table.at(lobes.m[j]);
     let factor = if material.multiscatter == Multiscatter::Scale {
-        lobes.weighted_dg[j] * scale_less_one(table, geometry.cos_theta_o, m)
+        lobes.weighted_dg[j] * scale_less_one(&row, geometry.cos_theta_o)
     } else {
-        let weight = if j == 0 {
-            1.0 - material.weight2
-        } else {
-            material.weight2
-        };
-        lobe_shape(table, geometry.cos_theta_i, geometry.cos_theta_o, m) * weight
+        lobe_shape(&row, geometry.cos_theta_i, geometry.cos_theta_o) * lobe_weight(material, j)
     };
-    fresnel_of_bounces(shared.fresnel_average, table.e_avg(m)).scale(factor)
+    fresnel_of_bounces(shared.fresnel_average, row.e_avg).scale(factor)
+}
+
+/// The weight `w_j` of lobe `j`: `1 − weight2` and `weight2`.
+#[inline(always)]
+fn lobe_weight(material: &Material, j: usize) -> f32 {
+    if j == 0 {
+        1.0 - material.weight2
+    } else {
+        material.weight2
+    }
+}
+
+/// What the sampler needs of a `LOBE` material at `cos_theta_o`, per lane: the lobes' albedo
+/// with `F = 1`, `Σ_j w_j E_j(μ_o)`, and the albedo of the multiscatter lobe without
+/// `specular`, `Σ_j w_j F_ms,j (1 − E_j(μ_o))` per channel (exact: the lobe is separable and
+/// `∫ (1 − E(μ_i)) μ_i dω_i = π (1 − E_avg)`). Anisotropic lobes (`anisotropic`) are looked up
+/// as in [`eval_reflection`]; `shared == Shared::of(material)`.
+#[inline(always)]
+#[must_use]
+pub(crate) fn lobe_albedos<R: Lanes>(
+    material: &Material,
+    params: &Params<R>,
+    cos_theta_o: R,
+    anisotropic: bool,
+    shared: &Shared,
+) -> (R, V3<R>) {
+    let lobes = if material.weight2 == 0.0 { 1 } else { 2 };
+    let mut single = R::splat(0.0);
+    let mut multiple = V3::splat(single);
+    for (j, (m_x, m_y)) in params
+        .lobe_roughnesses()
+        .into_iter()
+        .take(lobes)
+        .enumerate()
+    {
+        let row = shared.table.at(albedo_roughness(m_x, m_y, anisotropic));
+        let w = lobe_weight(material, j);
+        let e = row.e(cos_theta_o);
+        single = single + e * w;
+        let f_ms = fresnel_of_bounces(shared.fresnel_average, row.e_avg);
+        multiple = multiple + f_ms.scale((R::splat(1.0) - e).max(R::splat(0.0)) * w);
+    }
+    (single, multiple)
 }
 
 /// [`Reflection::total`] of `geometry`, zero for the lanes that do not reflect, which evaluate
@@ -360,7 +398,7 @@ impl<R: Lanes> Lobes<R> {
     ) -> Self {
         let [(m1_x, m1_y), (m2_x, m2_y)] = params.lobe_roughnesses();
         let (d1, g1) = lobe(material, m1_x, m1_y, geometry, azimuths);
-        let m1 = albedo_roughness(m1_x, m1_y, azimuths);
+        let m1 = albedo_roughness(m1_x, m1_y, azimuths.is_some());
         if material.weight2 == 0.0 {
             // roughness2 need not be valid when the second lobe is off.
             let zero = R::splat(0.0);
@@ -387,20 +425,21 @@ impl<R: Lanes> Lobes<R> {
             g,
             dg,
             weighted_dg,
-            m: [m1, albedo_roughness(m2_x, m2_y, azimuths)],
+            m: [m1, albedo_roughness(m2_x, m2_y, azimuths.is_some())],
         }
     }
 }
 
 /// The roughness at which the albedo of a lobe of roughness `m_x` along the tangent and `m_y`
-/// along the bitangent is looked up: `√(m_x m_y)`, or `m_x` without `azimuths`, each clamped as
-/// [`Material::evaluated_roughness`].
+/// along the bitangent is looked up: `√(m_x m_y)` when `anisotropic` (with a tangent), else
+/// `m_x`, each clamped as [`Material::evaluated_roughness`].
 #[inline(always)]
-fn albedo_roughness<R: Lanes>(m_x: R, m_y: R, azimuths: Option<&Azimuths<R>>) -> R {
+fn albedo_roughness<R: Lanes>(m_x: R, m_y: R, anisotropic: bool) -> R {
     let m_x = Material::evaluated_roughness(m_x);
-    match azimuths {
-        Some(_) => (m_x * Material::evaluated_roughness(m_y)).sqrt(),
-        None => m_x,
+    if anisotropic {
+        (m_x * Material::evaluated_roughness(m_y)).sqrt()
+    } else {
+        m_x
     }
 }
 

@@ -239,29 +239,18 @@ impl Material {
         check_scalar(
             "multiscatter",
             self.multiscatter as u32 as f32,
-            |_| self.multiscatter != Multiscatter::Lobe,
-            "must be NONE or SCALE: LOBE is not implemented by this version",
-        )?;
-        check_scalar(
-            "multiscatter",
-            self.multiscatter as u32 as f32,
             |_| self.has_valid_compensation(),
             "must be NONE with BLINN_PHONG and with the TOG1982 and LECTURE forms (energy \
              compensation is defined for the PHYSICAL form of BECKMANN and GGX)",
         )
     }
 
-    /// Whether `multiscatter` is `NONE`, or one this version implements (`SCALE`) on a material
-    /// it is defined for (the physical form of Beckmann or GGX).
+    /// Whether `multiscatter` is `NONE`, or compensation on a material it is defined for (the
+    /// physical form of Beckmann or GGX).
     #[inline]
     fn has_valid_compensation(&self) -> bool {
-        match self.multiscatter {
-            Multiscatter::None => true,
-            Multiscatter::Scale => {
-                self.form == Form::Physical && self.distribution != Distribution::BlinnPhong
-            }
-            Multiscatter::Lobe => false,
-        }
+        self.multiscatter == Multiscatter::None
+            || (self.form == Form::Physical && self.distribution != Distribution::BlinnPhong)
     }
 
     /// Whether [`Material::validate`] succeeds, in a few branch-free comparisons (every one

@@ -1,9 +1,10 @@
 //! Importance sampling of the model and the density of what it samples.
 //!
-//! A sample first picks the diffuse or the specular lobe with `u0`, then, for the specular lobe
-//! with two roughnesses, one of the two lobes by its weight; `(u1, u2)` then give the direction:
+//! A sample first picks the diffuse, the multiscatter (`LOBE` materials only) or the specular
+//! lobe with `u0`, then, for the specular lobe with two roughnesses, one of the two lobes by its
+//! weight; `(u1, u2)` then give the direction:
 //!
-//! - diffuse: cosine-weighted (Malley's method);
+//! - diffuse and multiscatter: cosine-weighted (Malley's method);
 //! - specular with Smith masking and a Beckmann or GGX distribution: the distribution of visible
 //!   normals (Heitz & d'Eon 2014), sampled for GGX as in Heitz 2018 ("Sampling the GGX
 //!   Distribution of Visible Normals", JCGT 7(4)) and for Beckmann as in Jakob 2014 ("An
@@ -12,8 +13,14 @@
 //! - other specular lobes (V-cavity masking, Blinn–Phong): `D(h)(n·h)` (Walter et al. 2007,
 //!   §5.3).
 //!
-//! The probability of the diffuse lobe is `a_d / (a_d + a_s)` with the luminances
-//! `a_d = Y(kd)` and `a_s = Y(ks·F(n·v))`: an estimate of the two albedos at `v`.
+//! The lobes are chosen in proportion to estimates of their albedos at `v`, as luminances: the
+//! diffuse lobe's `a_d = Y(kd)` and the specular lobe's `a_s = Y(ks·F(n·v))`. With
+//! `multiscatter = LOBE` the specular estimate becomes `Y(ks·F(n·v))·Σ w_j E_j(n·v)` (what the
+//! single-scattering lobes reflect with `F(n·v)` for `F`), and the multiscatter lobe adds its
+//! exact albedo `a_ms = Y(ks·Σ w_j F_ms,j (1 − E_j(n·v)))` ([`super::multiscatter`]): with `F =
+//! 1` the two estimates add up to the lobes' true albedo, 1, so that each is drawn as often as
+//! it reflects. Cosine-weighted directions suit the multiscatter lobe: its value over the
+//! density, `π f_ms / (n·l)`, is proportional to `1 − E(n·l) ≤ 1`, bounded everywhere.
 //!
 //! [`pdf`] is the exact solid-angle density of [`sample`], lobe choices included. It integrates
 //! to the probability that a sample is valid (lands above the surface), not necessarily 1.
@@ -27,11 +34,11 @@
 
 use super::anisotropy::Slopes;
 pub use super::enums::Lobe;
-use super::eval::{Params, Shared, lobe_slopes, reflection_value};
+use super::eval::{Params, Shared, lobe_albedos, lobe_slopes, reflection_value};
 use super::geometry::{
     Azimuths, Geometry, is_valid_direction, is_valid_lanes, tangent_axis, unit_normal_and_view,
 };
-use super::material::{Distribution, Masking, Material};
+use super::material::{Distribution, Masking, Material, Multiscatter};
 use super::math::{
     FRAC_1_SQRT_PI, acos_estimate, erf, erf_inv, exp, ln_1p, pow_unit, sin_cos_turn, sqr,
 };
@@ -68,34 +75,64 @@ pub(crate) fn is_valid_u_lanes<R: Lanes>(u: V3<R>) -> R::Mask {
     in_unit(u.x) & in_unit(u.y) & in_unit(u.z)
 }
 
-/// The probability of choosing the diffuse lobe at `v`, whose cosine with the normal is
-/// `cos_theta_o > 0`.
+/// The probabilities of choosing each lobe at `v` (isotropic), whose cosine with the normal is
+/// `cos_theta_o > 0`, indexed by [`Lobe`]: `[diffuse, specular, multiscatter]`, adding up to 1.
 #[must_use]
-pub fn diffuse_probability(material: &Material, cos_theta_o: f32) -> f32 {
+pub fn lobe_probabilities(material: &Material, cos_theta_o: f32) -> [f32; 3] {
     let shared = &Shared::of(material);
-    diffuse_probability_lanes(material, &Params::of(material), cos_theta_o, shared)
+    let choice =
+        lobe_choice::<f32, true>(material, &Params::of(material), cos_theta_o, false, shared);
+    [
+        choice.diffuse,
+        1.0 - choice.cosine,
+        choice.cosine - choice.diffuse,
+    ]
 }
 
-/// [`diffuse_probability`] of each lane, with its parameters.
+/// How [`sample_lanes`] chooses a lobe, per lane: `u0 < diffuse` draws the diffuse lobe,
+/// `diffuse ≤ u0 < cosine` the multiscatter lobe and the rest the specular one.
+#[derive(Clone, Copy, Debug)]
+struct LobeChoice<R> {
+    /// The probability of the diffuse lobe.
+    diffuse: R,
+    /// The probability of the cosine-weighted lobes, diffuse and multiscatter, in [0, 1].
+    cosine: R,
+}
+
+/// The [`LobeChoice`] of each lane at `cos_theta_o` (module doc), with its parameters,
+/// anisotropic when `anisotropic`; `M` as in `eval_reflection` (false: no multiscatter lobe,
+/// and no code for it).
 #[inline(always)]
-fn diffuse_probability_lanes<R: Lanes>(
+fn lobe_choice<R: Lanes, const M: bool>(
     material: &Material,
     params: &Params<R>,
     cos_theta_o: R,
+    anisotropic: bool,
     shared: &Shared,
-) -> R {
-    let one = R::splat(1.0);
-    let f = material.fresnel.eval_channels(
-        cos_theta_o.min(one),
-        R::splat(0.0),
-        material.eta,
-        material.k,
-        shared.grey,
-    );
+) -> LobeChoice<R> {
+    let (zero, one) = (R::splat(0.0), R::splat(1.0));
+    let cos_theta_o = cos_theta_o.min(one);
+    let f =
+        material
+            .fresnel
+            .eval_channels(cos_theta_o, zero, material.eta, material.k, shared.grey);
     let a_d = luminance(params.diffuse);
     let a_s = luminance(params.specular * f);
-    let sum = a_d + a_s;
-    R::select(R::splat(0.0).lt(sum), a_d / sum, one)
+    let (a_s, a_ms) = if M && material.multiscatter == Multiscatter::Lobe {
+        let (single, multiple) = lobe_albedos(material, params, cos_theta_o, anisotropic, shared);
+        (a_s * single, luminance(params.specular * multiple))
+    } else {
+        (a_s, zero)
+    };
+    let sum = a_d + a_s + a_ms;
+    // A black material draws the diffuse lobe (and gets weight 0).
+    let some = zero.lt(sum);
+    let sum = R::select(some, sum, one);
+    LobeChoice {
+        diffuse: R::select(some, a_d / sum, one),
+        // At most 1 after rounding: the specular probability 1 − cosine is never negative.
+        cosine: R::select(some, ((a_d + a_ms) / sum).min(one), one),
+    }
 }
 
 /// The luminance of linear Rec. 709 RGB.
@@ -167,8 +204,8 @@ pub(crate) fn pdf_lanes<R: Lanes>(
 ) -> R {
     // The lanes below the surface compute with normal numbers, and get 0.
     let cos_theta_o = R::select(is_above(g), g.cos_theta_o, R::splat(1.0));
-    let p_d = diffuse_probability_lanes(material, params, cos_theta_o, shared);
-    pdf_with(material, params, g, azimuths, p_d)
+    let choice = lobe_choice::<R, true>(material, params, cos_theta_o, azimuths.is_some(), shared);
+    pdf_with(material, params, g, azimuths, choice.cosine)
 }
 
 /// Whether `l` and `v` are above the surface.
@@ -177,14 +214,15 @@ fn is_above<R: Lanes>(g: &Geometry<R>) -> R::Mask {
     R::splat(0.0).lt(g.cos_theta_i) & R::splat(0.0).lt(g.cos_theta_o)
 }
 
-/// [`pdf_lanes`] with the diffuse probability `p_d` at `g.cos_theta_o`.
+/// [`pdf_lanes`] with the probability `p_cosine` of the cosine-weighted lobes at
+/// `g.cos_theta_o` ([`LobeChoice::cosine`]).
 #[inline(always)]
 fn pdf_with<R: Lanes>(
     material: &Material,
     params: &Params<R>,
     g: &Geometry<R>,
     azimuths: Option<&Azimuths<R>>,
-    p_d: R,
+    p_cosine: R,
 ) -> R {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
     let diffuse = g.cos_theta_i * FRAC_1_PI;
@@ -198,7 +236,7 @@ fn pdf_with<R: Lanes>(
     }
     // dω_h / dω_l = 1 / (4 v·h).
     let specular = R::select(reflects, p_h / (h.cos_theta_d * 4.0), zero);
-    let p = p_d * diffuse + (one - p_d) * specular;
+    let p = p_cosine * diffuse + (one - p_cosine) * specular;
     R::select(is_above(g) & p.lt(R::splat(f32::INFINITY)), p, zero)
 }
 
@@ -245,11 +283,7 @@ fn sample_in_frame(material: &Material, n: Vec3, t: Option<Vec3>, v: Vec3, u: [f
         l: s.l.to_vec3(),
         weight: s.weight.to_vec3(),
         pdf: s.pdf,
-        lobe: if s.specular {
-            Lobe::Specular
-        } else {
-            Lobe::Diffuse
-        },
+        lobe: s.lobe(),
     }
 }
 
@@ -264,6 +298,22 @@ pub(crate) struct Sampled<R: Lanes> {
     pub pdf: R,
     /// Drawn from the specular lobe ([`Sample::lobe`]).
     pub specular: R::Mask,
+    /// Drawn from the multiscatter lobe ([`Sample::lobe`]).
+    pub multiscatter: R::Mask,
+}
+
+impl Sampled<f32> {
+    /// The lobe of the sample.
+    #[must_use]
+    pub fn lobe(&self) -> Lobe {
+        if self.specular {
+            Lobe::Specular
+        } else if self.multiscatter {
+            Lobe::Multiscatter
+        } else {
+            Lobe::Diffuse
+        }
+    }
 }
 
 /// [`sample_tangent`] (with `t`) or [`sample`] of each lane, for valid directions `n`, `v`,
@@ -309,19 +359,23 @@ pub(crate) fn sample_lanes<R: Memory, const M: bool>(
         V3::new(x.dot_unfused(v_hat), y.dot_unfused(v_hat), cos_theta_o),
         normal_incidence,
     );
-    let p_d = diffuse_probability_lanes(material, params, wo.z, shared);
-    // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with p_d = 1 included).
-    let choose_diffuse = one.le(p_d) | (zero.lt(p_d) & u.x.lt(p_d));
+    let choice = lobe_choice::<R, M>(material, params, wo.z, t.is_some(), shared);
+    let (p_d, p_cosine) = (choice.diffuse, choice.cosine);
+    // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with a probability 1
+    // included).
+    let choose_cosine = one.le(p_cosine) | (zero.lt(p_cosine) & u.x.lt(p_cosine));
+    let choose_diffuse = choose_cosine & ((zero.lt(p_d) & u.x.lt(p_d)) | p_d.ge(p_cosine));
+    let choose_multiscatter = choose_cosine & !choose_diffuse;
     // The azimuth 2πu2, shared by the two lobes.
     let turn = sin_cos_turn(u.z);
     // Each lobe is drawn when a lane chose it (every lane of a vector may have chosen one).
-    let diffuse_wi = if R::bits(choose_diffuse) != 0 {
+    let cosine_wi = if R::bits(choose_cosine) != 0 {
         cosine_hemisphere(u.y, turn)
     } else {
         normal_incidence
     };
-    // u0 rescaled to the specular lobe (any number where p_d = 1: the lobe is not drawn).
-    let u0 = (u.x - p_d) / R::select(p_d.lt(one), one - p_d, one);
+    // u0 rescaled to the specular lobe (any number where p_cosine = 1: the lobe is not drawn).
+    let u0 = (u.x - p_cosine) / R::select(p_cosine.lt(one), one - p_cosine, one);
     let w2 = material.weight2;
     let [first, second] = params.lobe_roughnesses();
     let (m_x, m_y) = if w2 >= 1.0 {
@@ -341,7 +395,7 @@ pub(crate) fn sample_lanes<R: Memory, const M: bool>(
         Some(_) => Material::evaluated_roughness(m_y),
         None => m_x,
     };
-    let wm = if R::bits(!choose_diffuse) == 0 {
+    let wm = if R::bits(!choose_cosine) == 0 {
         normal_incidence
     } else if samples_visible_normals(material) {
         visible_normal(material.distribution, m_x, m_y, wo, u.y, u.z, turn)
@@ -349,7 +403,7 @@ pub(crate) fn sample_lanes<R: Memory, const M: bool>(
         normal(material.distribution, m_x, m_y, u.y, turn)
     };
     let specular_wi = wm.scale(wo.dot_unfused(wm) * 2.0) + wo.scale(-one);
-    let wi = V3::select(choose_diffuse, diffuse_wi, specular_wi);
+    let wi = V3::select(choose_cosine, cosine_wi, specular_wi);
     let l = normalize(x.scale(wi.x) + y.scale(wi.y) + n_hat.scale(wi.z));
     // Below the surface (NaN included) or no direction: failed; such lanes go on with n̂.
     let drawn = sees & zero.lt(wi.z) & is_valid_lanes(l);
@@ -362,8 +416,9 @@ pub(crate) fn sample_lanes<R: Memory, const M: bool>(
         None => (Geometry::from_lanes(n, l, v, two_sided), None),
     };
     let azimuths = azimuths.as_ref();
-    // The geometry's n·v is the cosine of p_d (the same bits) wherever the sample is drawn.
-    let pdf = pdf_with(material, params, &geometry, azimuths, p_d);
+    // The geometry's n·v is the cosine of the lobe choice (the same bits) wherever the sample
+    // is drawn.
+    let pdf = pdf_with(material, params, &geometry, azimuths, p_cosine);
     let ok = drawn & zero.lt(pdf);
     let value = reflection_value::<R, M>(material, params, &geometry, azimuths, shared);
     let p = R::select(ok, pdf, one);
@@ -373,7 +428,8 @@ pub(crate) fn sample_lanes<R: Memory, const M: bool>(
         l: V3::select(ok, l, n_hat),
         weight: V3::select(ok, weight, none),
         pdf: R::select(ok, pdf, zero),
-        specular: sees & !choose_diffuse,
+        specular: sees & !choose_cosine,
+        multiscatter: sees & choose_multiscatter,
     }
 }
 

@@ -28,6 +28,7 @@ mod tables;
 use super::material::{Distribution, Fresnel, Masking};
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
+use std::cell::Cell;
 use std::sync::OnceLock;
 
 /// The nodes of the tables along `μ = cos θ`: `μ_i = (i/(COS_NODES − 1))²`.
@@ -81,34 +82,56 @@ impl AlbedoTable {
         }
     }
 
-    /// `E(μ, m)` per lane, interpolated bilinearly, floored at `MIN_ALBEDO`.
+    /// The table at the roughness `m` of each lane: its cell along the roughness, found once
+    /// for every lookup of one lobe, and `E_avg(m)` interpolated linearly in `ln m`.
+    #[inline(always)]
+    #[must_use]
+    pub fn at<R: Lanes>(&self, m: R) -> AlbedoRow<'_, R> {
+        let (j, fy) = cell(roughness_coordinate(m), ROUGHNESS_NODES);
+        AlbedoRow {
+            e: &self.e,
+            base: j * (COS_NODES as f32),
+            fy,
+            e_avg: lerp(
+                R::gather(&self.e_avg, j),
+                R::gather(&self.e_avg, j + 1.0),
+                fy,
+            ),
+        }
+    }
+
+    /// `E(μ, m)` per lane: [`AlbedoRow::e`] of [`AlbedoTable::at`]`(m)`.
     #[inline(always)]
     #[must_use]
     pub fn e<R: Lanes>(&self, cos_theta: R, m: R) -> R {
-        let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
-        let (i, fx) = cell(x, COS_NODES);
-        let (j, fy) = cell(roughness_coordinate(m), ROUGHNESS_NODES);
-        let base = j * (COS_NODES as f32) + i;
-        let below = lerp(R::gather(&self.e, base), R::gather(&self.e, base + 1.0), fx);
-        let above = base + COS_NODES as f32;
-        let above = lerp(
-            R::gather(&self.e, above),
-            R::gather(&self.e, above + 1.0),
-            fx,
-        );
-        lerp(below, above, fy).max(R::splat(MIN_ALBEDO))
+        self.at(m).e(cos_theta)
     }
+}
 
-    /// `E_avg(m)` per lane, interpolated linearly in `ln m`.
+/// An [`AlbedoTable`] at one roughness per lane ([`AlbedoTable::at`]).
+#[derive(Clone, Copy, Debug)]
+pub struct AlbedoRow<'a, R> {
+    /// The table's `E`.
+    e: &'a [f32; COS_NODES * ROUGHNESS_NODES],
+    /// The index of the first node of the lane's cell along the roughness.
+    base: R,
+    /// The lane's position in that cell, in `[0, 1]`.
+    fy: R,
+    /// `E_avg(m)`.
+    pub e_avg: R,
+}
+
+impl<R: Lanes> AlbedoRow<'_, R> {
+    /// `E(μ)` per lane, interpolated bilinearly in `(√μ, ln m)`, floored at `MIN_ALBEDO`.
     #[inline(always)]
     #[must_use]
-    pub fn e_avg<R: Lanes>(&self, m: R) -> R {
-        let (j, fy) = cell(roughness_coordinate(m), ROUGHNESS_NODES);
-        lerp(
-            R::gather(&self.e_avg, j),
-            R::gather(&self.e_avg, j + 1.0),
-            fy,
-        )
+    pub fn e(&self, cos_theta: R) -> R {
+        let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
+        let (i, fx) = cell(x, COS_NODES);
+        let below = self.base + i;
+        let above = below + COS_NODES as f32;
+        let at = |k: R| lerp(R::gather(self.e, k), R::gather(self.e, k + 1.0), fx);
+        lerp(at(below), at(above), self.fy).max(R::splat(MIN_ALBEDO))
     }
 }
 
@@ -140,8 +163,32 @@ fn lerp<R: Lanes>(a: R, b: R, t: R) -> R {
 /// Fresnel term; for a dielectric of `η < 1`, `μ_c²` of total reflection below the critical
 /// cosine `μ_c = √(1 − η²)` plus the rule above it, in `s² = (μ − μ_c)/(1 − μ_c)` (the
 /// reflectance has a square-root edge there).
+///
+/// The rule costs 16 to 48 Fresnel evaluations, and a renderer evaluates one material many
+/// times in a row (the per-call functions, the elements of the hits API): each thread keeps
+/// the last Fresnel term it integrated and its `F_avg` (no allocation, no lock).
 #[must_use]
 pub fn fresnel_average(fresnel: Fresnel, eta: Vec3, k: Vec3) -> Vec3 {
+    type Key = (Fresnel, [u32; 6]);
+    thread_local! {
+        static LAST: Cell<Option<(Key, Vec3)>> = const { Cell::new(None) };
+    }
+    let key: Key = (
+        fresnel,
+        [eta.x, eta.y, eta.z, k.x, k.y, k.z].map(f32::to_bits),
+    );
+    LAST.with(|last| match last.get() {
+        Some((cached, value)) if cached == key => value,
+        _ => {
+            let value = integrate_fresnel_average(fresnel, eta, k);
+            last.set(Some((key, value)));
+            value
+        }
+    })
+}
+
+/// [`fresnel_average`] computed.
+fn integrate_fresnel_average(fresnel: Fresnel, eta: Vec3, k: Vec3) -> Vec3 {
     static RULE: OnceLock<[(f64, f64); 16]> = OnceLock::new();
     let rule = RULE.get_or_init(quadrature::gauss_legendre::<16>);
     let channel = |eta: f32, k: f32| {
@@ -187,23 +234,26 @@ pub fn fresnel_of_bounces<R: Lanes>(fresnel_average: Vec3, e_avg: R) -> V3<R> {
     )
 }
 
-/// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe of roughness `m`.
+/// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe at `row`.
 #[inline(always)]
 #[must_use]
-pub fn scale_less_one<R: Lanes>(table: &AlbedoTable, cos_theta_o: R, m: R) -> R {
-    let e = table.e(cos_theta_o, m);
+pub fn scale_less_one<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_o: R) -> R {
+    let e = row.e(cos_theta_o);
     (R::splat(1.0) - e) / e
 }
 
-/// Kulla & Conty's `(1 − E(μ_i))(1 − E(μ_o)) / (π (1 − E_avg))` of a lobe of roughness `m`
-/// (the lobe without `F_ms`).
+/// `1 − E(μ)` of a lobe at `row`: what it loses at `μ`, never negative.
 #[inline(always)]
 #[must_use]
-pub fn lobe_shape<R: Lanes>(table: &AlbedoTable, cos_theta_i: R, cos_theta_o: R, m: R) -> R {
-    let one = R::splat(1.0);
-    let zero = R::splat(0.0);
-    let loss_i = (one - table.e(cos_theta_i, m)).max(zero);
-    let loss_o = (one - table.e(cos_theta_o, m)).max(zero);
-    let average_loss = (one - table.e_avg(m)).max(R::splat(MIN_ALBEDO));
-    loss_i * loss_o / (average_loss * std::f32::consts::PI)
+fn loss<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta: R) -> R {
+    (R::splat(1.0) - row.e(cos_theta)).max(R::splat(0.0))
+}
+
+/// Kulla & Conty's `(1 − E(μ_i))(1 − E(μ_o)) / (π (1 − E_avg))` of a lobe at `row` (the lobe
+/// without `F_ms`).
+#[inline(always)]
+#[must_use]
+pub fn lobe_shape<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_i: R, cos_theta_o: R) -> R {
+    let average_loss = (R::splat(1.0) - row.e_avg).max(R::splat(MIN_ALBEDO));
+    loss(row, cos_theta_i) * loss(row, cos_theta_o) / (average_loss * std::f32::consts::PI)
 }

@@ -1,5 +1,7 @@
 //! Deterministic quadratures of the model itself: the directional albedo `E(μ_o, m)` of one
-//! single-scattering lobe with `F = 1`, and the hemispherical average of a Fresnel term.
+//! single-scattering lobe with `F = 1`, the tables of it, and the albedo of any physical
+//! material with its energy compensation ([`furnace_albedo`], for the furnace tests and the
+//! plot of `examples/albedo_plot.rs`).
 //!
 //! `E(μ_o) = ∫ f(l, v) cos θ_i dω_l` is integrated over the half vector `wm` (Walter et al.
 //! 2007, eq. 14: `dω_l = 4 (v·wm) dω_m`) in the variable `u` of the distribution's CDF of
@@ -8,7 +10,7 @@
 //! over the arc whose reflected `l` is above the horizon, found in closed form, so that no
 //! integrand is cut by the horizon. Both are Gauss–Legendre rules.
 
-use super::super::material::{Distribution, Form, Fresnel, Masking, Material};
+use super::super::material::{Distribution, Form, Fresnel, Masking, Material, Multiscatter};
 use super::{AlbedoTable, COS_NODES, ROUGHNESS_NODES, cos_theta_of_node, roughness_of_node};
 use glam::{DVec3, Vec3};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -75,6 +77,55 @@ pub fn directional_albedo<const U: usize, const P: usize>(
         |l, v| crate::model::eval(material, Vec3::Z, l, v),
     )
     .x
+}
+
+/// The directional albedo, per channel, of a physical `material` at `cos θ_o = cos_theta_o`
+/// in `(0, 1]` with `n = z`, energy compensation included: the integral of its `eval` over the
+/// hemisphere of `l`. The specular lobes (and `SCALE`'s share of them, which has their shape) by
+/// [`half_vector_integral`] in the variables of the first lobe; the smooth parts, the diffuse
+/// term and `LOBE`'s lobe, by a Gauss–Legendre rule in `(√cos θ_i, φ_i)`.
+#[must_use]
+pub fn furnace_albedo(material: &Material, cos_theta_o: f64) -> DVec3 {
+    let terms = |l: Vec3, v: Vec3| crate::model::eval_terms(material, Vec3::Z, l, v);
+    let lobe = material.multiscatter == Multiscatter::Lobe;
+    let specular = half_vector_integral::<48, 48>(
+        material.distribution,
+        material.roughness,
+        cos_theta_o,
+        |l, v| {
+            let t = terms(l, v);
+            if lobe {
+                t.specular
+            } else {
+                t.specular + t.multiscatter
+            }
+        },
+    );
+    let sin_theta_o = (1.0 - cos_theta_o * cos_theta_o).max(0.0).sqrt();
+    let v = Vec3::new(sin_theta_o as f32, 0.0, cos_theta_o as f32);
+    let rule = gauss_legendre::<32>();
+    let mut smooth = DVec3::ZERO;
+    for &(s, w_s) in &rule {
+        // cos θ_i = s²: dω = 2s ds dφ.
+        let (cos_theta_i, sin_theta_i) = (s * s, (1.0 - s.powi(4)).sqrt());
+        for &(t, w_t) in &rule {
+            // φ over [0, π], twice: v is in the xz plane, the integrand even in y.
+            let phi = PI * t;
+            let l = DVec3::new(
+                sin_theta_i * phi.cos(),
+                sin_theta_i * phi.sin(),
+                cos_theta_i,
+            );
+            let terms = terms(l.as_vec3(), v);
+            let value = if lobe {
+                terms.diffuse + terms.multiscatter
+            } else {
+                terms.diffuse
+            };
+            smooth += value.as_dvec3() * (2.0 * s * w_s * 2.0 * PI * w_t);
+        }
+    }
+    specular + smooth
 }
 
 /// `∫ value(l, v) dω_l` over the hemisphere of `n = z` for `v` at `cos θ_o = cos_theta_o` in
