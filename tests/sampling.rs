@@ -126,29 +126,31 @@ fn cases() -> Vec<Case> {
         multiscatter: Multiscatter::Lobe,
         ..Material::preset("gold").unwrap()
     };
-    for deg in [0.0, 60.0, 85.0] {
-        out.push(Case {
-            name: format!("LOBE + diffuse θ={deg}°"),
-            m: lobe,
-            v: view(deg),
-        });
-        out.push(Case {
-            name: format!("LOBE two lobes gold θ={deg}°"),
-            m: two_lobes_and_multiscatter,
-            v: view(deg),
-        });
-    }
-    for deg in [0.0, 60.0] {
-        out.push(Case {
-            name: format!("diffuse + specular θ={deg}°"),
-            m: mixed,
-            v: view(deg),
-        });
-        out.push(Case {
-            name: format!("two lobes θ={deg}°"),
-            m: two_lobes,
-            v: view(deg),
-        });
+    // Incidence angles, and the materials drawn at each.
+    type Group = (&'static [f64], [(&'static str, Material); 2]);
+    let groups: [Group; 2] = [
+        (
+            &[0.0, 60.0, 85.0],
+            [
+                ("LOBE + diffuse", lobe),
+                ("LOBE two lobes gold", two_lobes_and_multiscatter),
+            ],
+        ),
+        (
+            &[0.0, 60.0],
+            [("diffuse + specular", mixed), ("two lobes", two_lobes)],
+        ),
+    ];
+    for (angles, materials) in groups {
+        for &deg in angles {
+            for (name, m) in materials {
+                out.push(Case {
+                    name: format!("{name} θ={deg}°"),
+                    m,
+                    v: view(deg),
+                });
+            }
+        }
     }
     out
 }
