@@ -19,7 +19,7 @@ use super::fresnel::is_grey;
 use super::geometry::{Azimuths, Geometry};
 use super::material::{Form, Masking, Material, Multiscatter};
 use super::multiscatter::{
-    AlbedoTable, fresnel_average, fresnel_of_bounces, lobe_shape, scale_less_one,
+    AlbedoRow, Tables, fresnel_average, fresnel_of_bounces, lobe_shape, loss, scale_less_one,
 };
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
@@ -139,8 +139,8 @@ pub(crate) struct Shared {
     pub grey: bool,
     /// `F_avg` per channel when the material compensates (else 0, unused).
     pub fresnel_average: Vec3,
-    /// The albedo table of the material's distribution and masking.
-    pub table: &'static AlbedoTable,
+    /// The albedo tables of the material's distribution and masking.
+    pub tables: Tables,
 }
 
 impl Shared {
@@ -155,7 +155,7 @@ impl Shared {
         Self {
             grey: is_grey(material.eta, material.k),
             fresnel_average,
-            table: AlbedoTable::of(material.distribution, material.masking),
+            tables: Tables::of(material.distribution, material.masking),
         }
     }
 }
@@ -261,7 +261,9 @@ pub(crate) fn eval_reflection<R: Lanes, const M: bool>(
         specular: saturate((params.specular * f).scale(specular)),
         diffuse: saturate(params.diffuse.scale(geometry.cos_theta_i * diffuse_scale)),
         multiscatter: if M {
-            saturate(compensation(material, params, geometry, &lobes, f, shared))
+            saturate(compensation(
+                material, params, geometry, azimuths, &lobes, f, shared,
+            ))
         } else {
             V3::splat(R::splat(0.0))
         },
@@ -274,6 +276,7 @@ fn compensation<R: Lanes>(
     material: &Material,
     params: &Params<R>,
     geometry: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
     lobes: &Lobes<R>,
     f: V3<R>,
     shared: &Shared,
@@ -281,9 +284,9 @@ fn compensation<R: Lanes>(
     if material.multiscatter == Multiscatter::None {
         return V3::splat(R::splat(0.0));
     }
-    let mut sum = lobe_compensation(material, geometry, lobes, shared, 0);
+    let mut sum = lobe_compensation(material, geometry, azimuths, lobes, shared, 0);
     if material.weight2 != 0.0 {
-        sum = sum + lobe_compensation(material, geometry, lobes, shared, 1);
+        sum = sum + lobe_compensation(material, geometry, azimuths, lobes, shared, 1);
     }
     match material.multiscatter {
         Multiscatter::Scale => {
@@ -295,20 +298,30 @@ fn compensation<R: Lanes>(
 
 /// Lobe `j`'s part of [`compensation`] before the factors all lobes share: `F_ms` times
 /// `w_j D_j G_j (1 − E(μ_o))/E(μ_o)` (`SCALE`) or `w_j (1 − E(μ_i))(1 − E(μ_o))/(π (1 −
-/// E_avg))` (`LOBE`).
+/// E_avg))` (`LOBE`), anisotropic with `azimuths`.
 #[inline(always)]
 fn lobe_compensation<R: Lanes>(
     material: &Material,
     geometry: &Geometry<R>,
+    azimuths: Option<&Azimuths<R>>,
     lobes: &Lobes<R>,
     shared: &Shared,
     j: usize,
 ) -> V3<R> {
-    let row = shared.table.at(lobes.m[j]);
+    let row = albedo_row(shared, lobes.roughness[j], azimuths.is_some());
+    // cos²φ matters to anisotropic lobes only.
+    let (cos2_phi_i, cos2_phi_o) = match azimuths {
+        Some(a) => (a.cos2_phi_i, a.cos2_phi_o),
+        None => (R::splat(1.0), R::splat(1.0)),
+    };
     let factor = if material.multiscatter == Multiscatter::Scale {
-        lobes.weighted_dg[j] * scale_less_one(&row, geometry.cos_theta_o)
+        lobes.weighted_dg[j] * scale_less_one(&row, geometry.cos_theta_o, cos2_phi_o)
     } else {
-        lobe_shape(&row, geometry.cos_theta_i, geometry.cos_theta_o) * lobe_weight(material, j)
+        let (i, o) = (
+            [geometry.cos_theta_i, cos2_phi_i],
+            [geometry.cos_theta_o, cos2_phi_o],
+        );
+        lobe_shape(&row, i, o) * lobe_weight(material, j)
     };
     fresnel_of_bounces(shared.fresnel_average, row.e_avg).scale(factor)
 }
@@ -326,15 +339,16 @@ fn lobe_weight(material: &Material, j: usize) -> f32 {
 /// What the sampler needs of a `LOBE` material at `cos_theta_o`, per lane: the lobes' albedo
 /// with `F = 1`, `Σ_j w_j E_j(μ_o)`, and the albedo of the multiscatter lobe without
 /// `specular`, `Σ_j w_j F_ms,j (1 − E_j(μ_o))` per channel (exact: the lobe is separable and
-/// `∫ (1 − E(μ_i)) μ_i dω_i = π (1 − E_avg)`). Anisotropic lobes (`anisotropic`) are looked up
-/// as in [`eval_reflection`]; `shared == Shared::of(material)`.
+/// `∫ (1 − E(ω_i)) μ_i dω_i = π (1 − E_avg)`). Anisotropic lobes are looked up as in
+/// [`eval_reflection`], at `cos2_phi_o = Some(cos²φ_o)` in the tangent frame; `shared ==
+/// Shared::of(material)`.
 #[inline(always)]
 #[must_use]
 pub(crate) fn lobe_albedos<R: Lanes>(
     material: &Material,
     params: &Params<R>,
     cos_theta_o: R,
-    anisotropic: bool,
+    cos2_phi_o: Option<R>,
     shared: &Shared,
 ) -> (R, V3<R>) {
     let lobes = if material.weight2 == 0.0 { 1 } else { 2 };
@@ -346,12 +360,12 @@ pub(crate) fn lobe_albedos<R: Lanes>(
         .take(lobes)
         .enumerate()
     {
-        let row = shared.table.at(albedo_roughness(m_x, m_y, anisotropic));
+        let row = albedo_row(shared, (m_x, m_y), cos2_phi_o.is_some());
         let w = lobe_weight(material, j);
-        let e = row.e(cos_theta_o);
-        single = single + e * w;
+        let cos2_phi_o = cos2_phi_o.unwrap_or(R::splat(1.0));
+        single = single + row.e(cos_theta_o, cos2_phi_o) * w;
         let f_ms = fresnel_of_bounces(shared.fresnel_average, row.e_avg);
-        multiple = multiple + f_ms.scale((R::splat(1.0) - e).max(R::splat(0.0)) * w);
+        multiple = multiple + f_ms.scale(loss(&row, cos_theta_o, cos2_phi_o) * w);
     }
     (single, multiple)
 }
@@ -384,8 +398,8 @@ struct Lobes<R> {
     dg: R,
     /// `w_j D_n(m_j) G(m_j)` of each lobe (the second 0 when it is off).
     weighted_dg: [R; 2],
-    /// The roughness at which each lobe's albedo is looked up: `√(m_x m_y)`.
-    m: [R; 2],
+    /// `(m_x, m_y)` of each lobe, for its albedo.
+    roughness: [(R, R); 2],
 }
 
 impl<R: Lanes> Lobes<R> {
@@ -396,9 +410,9 @@ impl<R: Lanes> Lobes<R> {
         geometry: &Geometry<R>,
         azimuths: Option<&Azimuths<R>>,
     ) -> Self {
-        let [(m1_x, m1_y), (m2_x, m2_y)] = params.lobe_roughnesses();
+        let roughness = params.lobe_roughnesses();
+        let [(m1_x, m1_y), (m2_x, m2_y)] = roughness;
         let (d1, g1) = lobe(material, m1_x, m1_y, geometry, azimuths);
-        let m1 = albedo_roughness(m1_x, m1_y, azimuths.is_some());
         if material.weight2 == 0.0 {
             // roughness2 need not be valid when the second lobe is off.
             let zero = R::splat(0.0);
@@ -407,7 +421,7 @@ impl<R: Lanes> Lobes<R> {
                 g: g1,
                 dg: d1 * g1,
                 weighted_dg: [d1 * g1, zero],
-                m: [m1, m1],
+                roughness,
             };
         }
         let (d2, g2) = lobe(material, m2_x, m2_y, geometry, azimuths);
@@ -425,22 +439,20 @@ impl<R: Lanes> Lobes<R> {
             g,
             dg,
             weighted_dg,
-            m: [m1, albedo_roughness(m2_x, m2_y, azimuths.is_some())],
+            roughness,
         }
     }
 }
 
-/// The roughness at which the albedo of a lobe of roughness `m_x` along the tangent and `m_y`
-/// along the bitangent is looked up: `√(m_x m_y)` when `anisotropic` (with a tangent), else
-/// `m_x`, each clamped as [`Material::evaluated_roughness`].
+/// The albedo tables at a lobe of roughness `m_x` along the tangent and `m_y` along the
+/// bitangent when `anisotropic` (with a tangent), else isotropic of `m_x`.
 #[inline(always)]
-fn albedo_roughness<R: Lanes>(m_x: R, m_y: R, anisotropic: bool) -> R {
-    let m_x = Material::evaluated_roughness(m_x);
-    if anisotropic {
-        (m_x * Material::evaluated_roughness(m_y)).sqrt()
-    } else {
-        m_x
-    }
+fn albedo_row<R: Lanes>(
+    shared: &Shared,
+    (m_x, m_y): (R, R),
+    anisotropic: bool,
+) -> AlbedoRow<'static, R> {
+    shared.tables.at(m_x, anisotropic.then_some(m_y))
 }
 
 /// `(D_n, G)` of one lobe of roughness `m_x` along the tangent and `m_y` along the bitangent

@@ -81,7 +81,7 @@ pub(crate) fn is_valid_u_lanes<R: Lanes>(u: V3<R>) -> R::Mask {
 pub fn lobe_probabilities(material: &Material, cos_theta_o: f32) -> [f32; 3] {
     let shared = &Shared::of(material);
     let choice =
-        lobe_choice::<f32, true>(material, &Params::of(material), cos_theta_o, false, shared);
+        lobe_choice::<f32, true>(material, &Params::of(material), cos_theta_o, None, shared);
     [
         choice.diffuse,
         1.0 - choice.cosine,
@@ -100,14 +100,14 @@ struct LobeChoice<R> {
 }
 
 /// The [`LobeChoice`] of each lane at `cos_theta_o` (module doc), with its parameters,
-/// anisotropic when `anisotropic`; `M` as in `eval_reflection` (false: no multiscatter lobe,
-/// and no code for it).
+/// anisotropic with `cos2_phi_o = Some(cos²φ_o)` of `v` in the tangent frame; `M` as in
+/// `eval_reflection` (false: no multiscatter lobe, and no code for it).
 #[inline(always)]
 fn lobe_choice<R: Lanes, const M: bool>(
     material: &Material,
     params: &Params<R>,
     cos_theta_o: R,
-    anisotropic: bool,
+    cos2_phi_o: Option<R>,
     shared: &Shared,
 ) -> LobeChoice<R> {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
@@ -119,7 +119,7 @@ fn lobe_choice<R: Lanes, const M: bool>(
     let a_d = luminance(params.diffuse);
     let a_s = luminance(params.specular * f);
     let (a_s, a_ms) = if M && material.multiscatter == Multiscatter::Lobe {
-        let (single, multiple) = lobe_albedos(material, params, cos_theta_o, anisotropic, shared);
+        let (single, multiple) = lobe_albedos(material, params, cos_theta_o, cos2_phi_o, shared);
         (a_s * single, luminance(params.specular * multiple))
     } else {
         (a_s, zero)
@@ -204,7 +204,8 @@ pub(crate) fn pdf_lanes<R: Lanes>(
 ) -> R {
     // The lanes below the surface compute with normal numbers, and get 0.
     let cos_theta_o = R::select(is_above(g), g.cos_theta_o, R::splat(1.0));
-    let choice = lobe_choice::<R, true>(material, params, cos_theta_o, azimuths.is_some(), shared);
+    let cos2_phi_o = azimuths.map(|a| a.cos2_phi_o);
+    let choice = lobe_choice::<R, true>(material, params, cos_theta_o, cos2_phi_o, shared);
     pdf_with(material, params, g, azimuths, choice.cosine)
 }
 
@@ -359,7 +360,20 @@ pub(crate) fn sample_lanes<R: Memory, const M: bool>(
         V3::new(x.dot_unfused(v_hat), y.dot_unfused(v_hat), cos_theta_o),
         normal_incidence,
     );
-    let choice = lobe_choice::<R, M>(material, params, wo.z, t.is_some(), shared);
+    let cos2_phi_o = match t {
+        // As the geometry's azimuths: [1, 0] along n.
+        Some(_) => {
+            let r2 = wo.x.mul_add(wo.x, wo.y * wo.y);
+            let along_n = r2.le(R::splat(1e-30));
+            Some(R::select(
+                along_n,
+                one,
+                wo.x * wo.x / R::select(along_n, one, r2),
+            ))
+        }
+        None => None,
+    };
+    let choice = lobe_choice::<R, M>(material, params, wo.z, cos2_phi_o, shared);
     let (p_d, p_cosine) = (choice.diffuse, choice.cosine);
     // A lobe of probability 0 is never chosen, whatever u0 (u0 = 1 with a probability 1
     // included).

@@ -14,18 +14,33 @@
 //!   keeps its shape (and its sampling) and is not reciprocal.
 //!
 //! `E` is tabulated per distribution and masking by the library's own quadrature of its own
-//! `eval` ([`quadrature`]), committed in `tables.rs` and checked by `tests/multiscatter.rs`,
-//! which recomputes cells and writes the file again with `BLESS=1`. The table has
-//! [`COS_NODES`] × [`ROUGHNESS_NODES`] nodes, `μ_i = (i/63)²` (dense at grazing angles, where
-//! `E` changes fastest) and `m_j` geometric from [`TABLE_MIN_ROUGHNESS`] to
-//! [`TABLE_MAX_ROUGHNESS`], and is interpolated bilinearly in `(√μ, ln m)`; a roughness outside
-//! is looked up at the nearest end. `E_avg` is the exact average of the interpolated rows. An
-//! anisotropic lobe is looked up at `√(m_x m_y)`.
+//! `eval` ([`quadrature`]), committed in `tables.rs` and `anisotropic_tables.rs` and checked by
+//! `tests/multiscatter.rs`, which recomputes cells and writes the files again with `BLESS=1`.
+//!
+//! - **Isotropic**: [`COS_NODES`] × [`ROUGHNESS_NODES`] nodes, `μ_i = (i/63)²` (dense at
+//!   grazing angles, where `E` changes fastest) and `m_j` geometric from
+//!   [`TABLE_MIN_ROUGHNESS`] to [`TABLE_MAX_ROUGHNESS`], interpolated linearly in `√μ` and by
+//!   Catmull–Rom's cubic in `ln m` (linear in `ln m` left errors of 1.3e-3; with the cubic the
+//!   largest, 2.7e-4, is along `μ` at grazing views); a roughness outside is looked up at the
+//!   nearest end.
+//! - **Anisotropic**: the albedo of a lobe of roughness `m_x` along the tangent and `m_y` along
+//!   the bitangent depends on the view's azimuth `φ` and on the aspect `m_x/m_y` as well. The
+//!   second table holds the difference `ΔE(μ, m, a, cos²φ)` from the isotropic `E(μ, m)` at
+//!   `m = √(m_x m_y)`, for aspects `a = max/min` from 1 to [`MAX_ASPECT`] (a larger aspect is
+//!   looked up at 4), over [`ANISOTROPIC_COS_NODES`] × [`ANISOTROPIC_ROUGHNESS_NODES`] ×
+//!   [`ASPECT_NODES`] × [`AZIMUTH_NODES`] nodes, uniform in `√μ`, `ln m`, `ln a` and the
+//!   azimuth's coordinate `ln(α_o/m_min)/ln a` ([`azimuth_coordinate`]; `α_o` the roughness
+//!   along the view's azimuth, which `E` follows: linear in `cos²φ` left errors of 4 %, this
+//!   coordinate 0.6 %), interpolated linearly in each; `m_y > m_x` is the same lobe turned by
+//!   90° (`cos²φ → sin²φ`).
+//!
+//! `E_avg` is the exact hemispherical average of the interpolated `E`, both tables included.
 
 pub mod quadrature;
+mod anisotropic_tables;
 mod tables;
 
-use super::material::{Distribution, Fresnel, Masking};
+use super::material::{Distribution, Fresnel, Masking, Material};
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
 use std::cell::Cell;
@@ -40,27 +55,90 @@ pub const ROUGHNESS_NODES: usize = 64;
 pub const TABLE_MIN_ROUGHNESS: f32 = 0.01;
 /// The largest roughness of the tables.
 pub const TABLE_MAX_ROUGHNESS: f32 = 4.0;
+/// The nodes of the anisotropic table along `μ`: `μ_i = (i/(ANISOTROPIC_COS_NODES − 1))²`.
+pub const ANISOTROPIC_COS_NODES: usize = 16;
+/// The nodes of the anisotropic table along `m = √(m_x m_y)`, geometric over the same range.
+pub const ANISOTROPIC_ROUGHNESS_NODES: usize = 22;
+/// The nodes of the anisotropic table along the aspect, geometric from 1 to [`MAX_ASPECT`].
+pub const ASPECT_NODES: usize = 5;
+/// The nodes of the anisotropic table along the view's azimuth, uniform in
+/// [`azimuth_coordinate`].
+pub const AZIMUTH_NODES: usize = 9;
+/// The largest aspect `max(m_x, m_y)/min(m_x, m_y)` of the anisotropic table.
+pub const MAX_ASPECT: f32 = 4.0;
+/// The length of [`AnisotropicTable::delta`].
+pub const ANISOTROPIC_CELLS: usize =
+    ANISOTROPIC_COS_NODES * AZIMUTH_NODES * ASPECT_NODES * ANISOTROPIC_ROUGHNESS_NODES;
 /// `E` and `1 − E_avg` are floored here: at `μ = 0` the lobe reflects nothing (`E = 0`) and a
 /// smooth lobe loses nothing (`E_avg = 1`), and the formulas divide by both.
 const MIN_ALBEDO: f32 = 1e-4;
 
-/// `μ_i`, the cosine of node `i` of the tables.
+/// `μ_i`, the cosine of node `i` of the isotropic tables.
 #[must_use]
 pub fn cos_theta_of_node(i: usize) -> f64 {
-    (i as f64 / (COS_NODES - 1) as f64).powi(2)
+    square_node(i, COS_NODES)
 }
 
-/// `m_j`, the roughness of node `j` of the tables (an `f32`, as materials hold it).
+/// `m_j`, the roughness of node `j` of the isotropic tables (an `f32`, as materials hold it).
 #[must_use]
 pub fn roughness_of_node(j: usize) -> f32 {
+    geometric_node(j, ROUGHNESS_NODES)
+}
+
+/// The nodes of the anisotropic table: `(μ_i, m_j, a_k, cos²φ_c)` of cell `(i, j, k, c)`,
+/// `φ` from the axis of the larger roughness.
+#[must_use]
+pub fn anisotropic_node(i: usize, j: usize, k: usize, c: usize) -> (f64, f32, f32, f64) {
+    let aspect = f64::from(MAX_ASPECT).powf(k as f64 / (ASPECT_NODES - 1) as f64);
+    (
+        square_node(i, ANISOTROPIC_COS_NODES),
+        geometric_node(j, ANISOTROPIC_ROUGHNESS_NODES),
+        aspect as f32,
+        cos2_phi_of_azimuth_node(c, aspect),
+    )
+}
+
+/// The anisotropic table's coordinate of the view's azimuth, in `[0, 1]`: `ln(α_o/m_min)/ln a`
+/// with `α_o² = cos²φ m_max² + sin²φ m_min²` the lobe's roughness along the azimuth `φ` from
+/// its axis of larger roughness, `a = m_max/m_min > 1`; that is `ln(1 + cos²φ (a² − 1))/ln a²`.
+#[must_use]
+pub fn azimuth_coordinate(cos2_phi: f64, aspect: f64) -> f64 {
+    (cos2_phi * (aspect * aspect - 1.0)).ln_1p() / (aspect * aspect).ln()
+}
+
+/// `cos²φ` of the azimuth's node `c` at `aspect`: the inverse of [`azimuth_coordinate`]
+/// (`cos²φ` itself at `aspect = 1`, where the table holds zeros).
+#[must_use]
+pub fn cos2_phi_of_azimuth_node(c: usize, aspect: f64) -> f64 {
+    let t = c as f64 / (AZIMUTH_NODES - 1) as f64;
+    if aspect <= 1.0 {
+        t
+    } else {
+        (aspect.powf(2.0 * t) - 1.0) / (aspect * aspect - 1.0)
+    }
+}
+
+/// The index of cell `(i, j, k, c)` in [`AnisotropicTable::delta`].
+#[must_use]
+pub fn anisotropic_index(i: usize, j: usize, k: usize, c: usize) -> usize {
+    ((j * ASPECT_NODES + k) * AZIMUTH_NODES + c) * ANISOTROPIC_COS_NODES + i
+}
+
+/// `(i/(nodes − 1))²`.
+fn square_node(i: usize, nodes: usize) -> f64 {
+    (i as f64 / (nodes - 1) as f64).powi(2)
+}
+
+/// Node `j` of `nodes` geometric from [`TABLE_MIN_ROUGHNESS`] to [`TABLE_MAX_ROUGHNESS`].
+fn geometric_node(j: usize, nodes: usize) -> f32 {
     let (lo, hi) = (
         f64::from(TABLE_MIN_ROUGHNESS),
         f64::from(TABLE_MAX_ROUGHNESS),
     );
-    (lo * (hi / lo).powf(j as f64 / (ROUGHNESS_NODES - 1) as f64)) as f32
+    (lo * (hi / lo).powf(j as f64 / (nodes - 1) as f64)) as f32
 }
 
-/// The directional albedo of one distribution and masking with `F = 1`.
+/// The directional albedo of one distribution and masking with `F = 1`, isotropic.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlbedoTable {
     /// `E(μ_i, m_j)` at `j · COS_NODES + i`.
@@ -69,70 +147,264 @@ pub struct AlbedoTable {
     pub e_avg: [f32; ROUGHNESS_NODES],
 }
 
-impl AlbedoTable {
-    /// The table of `distribution` and `masking` (Blinn–Phong, which has no compensation,
+/// What anisotropy changes in the albedo of one distribution and masking (module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnisotropicTable {
+    /// `ΔE(μ_i, m_j, a_k, cos²φ_c)` at [`anisotropic_index`]`(i, j, k, c)`.
+    pub delta: [f32; ANISOTROPIC_CELLS],
+    /// The hemispherical average of the interpolated `ΔE` at `(m_j, a_k)`, at
+    /// `j · ASPECT_NODES + k`.
+    pub delta_avg: [f32; ANISOTROPIC_ROUGHNESS_NODES * ASPECT_NODES],
+}
+
+/// Both tables of one distribution and masking.
+#[derive(Clone, Copy, Debug)]
+pub struct Tables {
+    /// The isotropic albedo.
+    pub isotropic: &'static AlbedoTable,
+    /// What anisotropy changes.
+    pub anisotropic: &'static AnisotropicTable,
+}
+
+impl Tables {
+    /// The tables of `distribution` and `masking` (Blinn–Phong, which has no compensation,
     /// shares Beckmann's).
     #[must_use]
-    pub fn of(distribution: Distribution, masking: Masking) -> &'static Self {
-        match (distribution, masking) {
-            (Distribution::Ggx, Masking::VCavity) => &tables::GGX_V_CAVITY,
-            (Distribution::Ggx, Masking::Smith) => &tables::GGX_SMITH,
-            (_, Masking::VCavity) => &tables::BECKMANN_V_CAVITY,
-            (_, Masking::Smith) => &tables::BECKMANN_SMITH,
+    pub fn of(distribution: Distribution, masking: Masking) -> Self {
+        let kind = match (distribution, masking) {
+            (Distribution::Ggx, Masking::VCavity) => 2,
+            (Distribution::Ggx, Masking::Smith) => 3,
+            (_, Masking::VCavity) => 0,
+            (_, Masking::Smith) => 1,
+        };
+        Self {
+            isotropic: [
+                &tables::BECKMANN_V_CAVITY,
+                &tables::BECKMANN_SMITH,
+                &tables::GGX_V_CAVITY,
+                &tables::GGX_SMITH,
+            ][kind],
+            anisotropic: [
+                &anisotropic_tables::BECKMANN_V_CAVITY,
+                &anisotropic_tables::BECKMANN_SMITH,
+                &anisotropic_tables::GGX_V_CAVITY,
+                &anisotropic_tables::GGX_SMITH,
+            ][kind],
         }
     }
 
-    /// The table at the roughness `m` of each lane: its cell along the roughness, found once
-    /// for every lookup of one lobe, and `E_avg(m)` interpolated linearly in `ln m`.
+    /// The tables at the roughness of one lobe per lane, `m_x` along the tangent and `m_y`
+    /// along the bitangent (`None`: isotropic of `m_x`), each clamped as
+    /// [`Material::evaluated_roughness`]: one cell along the roughness (one `ln`, two when
+    /// anisotropic) for every lookup of the lobe.
+    #[inline(always)]
+    #[must_use]
+    pub fn at<R: Lanes>(&self, m_x: R, m_y: Option<R>) -> AlbedoRow<'static, R> {
+        let m_x = Material::evaluated_roughness(m_x);
+        let Some(m_y) = m_y else {
+            return self.isotropic.at(m_x);
+        };
+        let m_y = Material::evaluated_roughness(m_y);
+        let x_major = m_y.le(m_x);
+        let (major, minor) = (m_x.max(m_y), m_x.min(m_y));
+        let x = roughness_coordinate((m_x * m_y).sqrt());
+        let mut row = self.isotropic.at_coordinate(x);
+        // The anisotropic table spans the same roughnesses with fewer nodes.
+        let coarse = (ANISOTROPIC_ROUGHNESS_NODES - 1) as f32 / (ROUGHNESS_NODES - 1) as f32;
+        let (j, fj) = cell(x * coarse, ANISOTROPIC_ROUGHNESS_NODES);
+        let ratio = (major / minor).min(R::splat(MAX_ASPECT));
+        let ln_aspect = super::math::ln(ratio);
+        let (k, fk) = cell(
+            (ln_aspect * ((ASPECT_NODES - 1) as f32 / MAX_ASPECT.ln()))
+                .clamp(0.0, (ASPECT_NODES - 1) as f32),
+            ASPECT_NODES,
+        );
+        let table = self.anisotropic;
+        let corner = j * ASPECT_NODES as f32 + k;
+        let (below, above) = (
+            pair(&table.delta_avg, corner, fk),
+            pair(&table.delta_avg, corner + ASPECT_NODES as f32, fk),
+        );
+        row.e_avg = row.e_avg + lerp(below, above, fj);
+        row.anisotropy = Some(Anisotropy {
+            delta: &table.delta,
+            base: corner * (AZIMUTH_NODES * ANISOTROPIC_COS_NODES) as f32,
+            fj,
+            fk,
+            turn: R::select(x_major, R::splat(0.0), R::splat(1.0)),
+            turn_sign: R::select(x_major, R::splat(1.0), R::splat(-1.0)),
+            aspect2_less_one: ratio * ratio - 1.0,
+            // Floored: an isotropic lane has a = 1 (and ΔE = 0 whatever the coordinate).
+            recip_ln_aspect2: (ln_aspect * 2.0).max(R::splat(1e-6)).recip(),
+        });
+        row
+    }
+}
+
+impl AlbedoTable {
+    /// The isotropic table of `distribution` and `masking` ([`Tables::of`]).
+    #[must_use]
+    pub fn of(distribution: Distribution, masking: Masking) -> &'static Self {
+        Tables::of(distribution, masking).isotropic
+    }
+
+    /// The table at the roughness `m` of each lane (in the table's range; [`Tables::at`]
+    /// clamps it first): its cell along the roughness, found once for every lookup of one lobe.
     #[inline(always)]
     #[must_use]
     pub fn at<R: Lanes>(&self, m: R) -> AlbedoRow<'_, R> {
-        let (j, fy) = cell(roughness_coordinate(m), ROUGHNESS_NODES);
+        self.at_coordinate(roughness_coordinate(m))
+    }
+
+    /// [`AlbedoTable::at`] the grid coordinate `x` along the roughness: the four rows of
+    /// Catmull–Rom's cubic around it (the ends repeated at the table's edges), their weights, and
+    /// `E_avg(m)`, the same combination of the rows' averages.
+    #[inline(always)]
+    fn at_coordinate<R: Lanes>(&self, x: R) -> AlbedoRow<'_, R> {
+        let (j, t) = cell(x, ROUGHNESS_NODES);
+        let last = (ROUGHNESS_NODES - 1) as f32;
+        let rows = [
+            (j - 1.0).max(R::splat(0.0)),
+            j,
+            j + 1.0,
+            (j + 2.0).min(R::splat(last)),
+        ];
+        let (t2, t3) = (t * t, t * t * t);
+        let weights = [
+            (t2 * 2.0 - t3 - t) * 0.5,
+            (t3 * 3.0 - t2 * 5.0 + 2.0) * 0.5,
+            (t2 * 4.0 - t3 * 3.0 + t) * 0.5,
+            (t3 - t2) * 0.5,
+        ];
+        let mut e_avg = R::splat(0.0);
+        for k in 0..4 {
+            e_avg = R::gather(&self.e_avg, rows[k]).mul_add(weights[k], e_avg);
+        }
         AlbedoRow {
             e: &self.e,
-            base: j * (COS_NODES as f32),
-            fy,
-            e_avg: lerp(
-                R::gather(&self.e_avg, j),
-                R::gather(&self.e_avg, j + 1.0),
-                fy,
-            ),
+            rows: [
+                rows[0] * COS_NODES as f32,
+                rows[1] * COS_NODES as f32,
+                rows[2] * COS_NODES as f32,
+                rows[3] * COS_NODES as f32,
+            ],
+            weights,
+            e_avg,
+            anisotropy: None,
         }
     }
 
-    /// `E(μ, m)` per lane: [`AlbedoRow::e`] of [`AlbedoTable::at`]`(m)`.
+    /// `E(μ, m)` per lane, isotropic: [`AlbedoRow::e`] of [`AlbedoTable::at`]`(m)`.
     #[inline(always)]
     #[must_use]
     pub fn e<R: Lanes>(&self, cos_theta: R, m: R) -> R {
-        self.at(m).e(cos_theta)
+        self.at(m).e(cos_theta, R::splat(1.0))
     }
 }
 
-/// An [`AlbedoTable`] at one roughness per lane ([`AlbedoTable::at`]).
+/// The tables at one lobe's roughness per lane ([`Tables::at`]).
 #[derive(Clone, Copy, Debug)]
-pub struct AlbedoRow<'a, R> {
-    /// The table's `E`.
+pub struct AlbedoRow<'a, R: Lanes> {
+    /// The isotropic table's `E`.
     e: &'a [f32; COS_NODES * ROUGHNESS_NODES],
-    /// The index of the first node of the lane's cell along the roughness.
-    base: R,
-    /// The lane's position in that cell, in `[0, 1]`.
-    fy: R,
-    /// `E_avg(m)`.
+    /// The index of the first node of each of the four rows of the cubic.
+    rows: [R; 4],
+    /// The weights of the four rows.
+    weights: [R; 4],
+    /// `E_avg` of the lobe.
     pub e_avg: R,
+    /// The anisotropic table's cell, for an anisotropic lobe.
+    anisotropy: Option<Anisotropy<'a, R>>,
+}
+
+/// The cell of [`AnisotropicTable`] of one lobe per lane.
+#[derive(Clone, Copy, Debug)]
+struct Anisotropy<'a, R: Lanes> {
+    /// The table's `ΔE`.
+    delta: &'a [f32; ANISOTROPIC_CELLS],
+    /// The index of the first node of the cell `(j, k)` (roughness, aspect).
+    base: R,
+    /// The lane's position in the cell along the roughness.
+    fj: R,
+    /// The lane's position in the cell along the aspect.
+    fk: R,
+    /// The table's `cos²φ` is `turn + turn_sign · cos²φ`: `(0, 1)` when `m_x >= m_y`, else
+    /// `(1, −1)` (the table's lobe turned by 90°).
+    turn: R,
+    /// See `turn`.
+    turn_sign: R,
+    /// `a² − 1`, the aspect `a` limited to [`MAX_ASPECT`].
+    aspect2_less_one: R,
+    /// `1/ln a²`.
+    recip_ln_aspect2: R,
 }
 
 impl<R: Lanes> AlbedoRow<'_, R> {
-    /// `E(μ)` per lane, interpolated bilinearly in `(√μ, ln m)`, floored at `MIN_ALBEDO`.
+    /// `E` per lane at `μ = cos_theta` (and `cos²φ = cos2_phi` in the tangent frame, for an
+    /// anisotropic lobe), in `[MIN_ALBEDO, 1]`.
     #[inline(always)]
     #[must_use]
-    pub fn e(&self, cos_theta: R) -> R {
+    pub fn e(&self, cos_theta: R, cos2_phi: R) -> R {
         let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
         let (i, fx) = cell(x, COS_NODES);
-        let below = self.base + i;
-        let above = below + COS_NODES as f32;
-        let at = |k: R| lerp(R::gather(self.e, k), R::gather(self.e, k + 1.0), fx);
-        lerp(at(below), at(above), self.fy).max(R::splat(MIN_ALBEDO))
+        let mut e = R::splat(0.0);
+        for k in 0..4 {
+            e = pair(self.e, self.rows[k] + i, fx).mul_add(self.weights[k], e);
+        }
+        if let Some(a) = &self.anisotropy {
+            e = e + a.delta(cos_theta, cos2_phi);
+        }
+        e.clamp(MIN_ALBEDO, 1.0)
     }
+}
+
+impl<R: Lanes> Anisotropy<'_, R> {
+    /// `ΔE` per lane, interpolated linearly in `√μ`, [`azimuth_coordinate`], `ln a` and `ln m`.
+    #[inline(always)]
+    fn delta(&self, cos_theta: R, cos2_phi: R) -> R {
+        let x = cos_theta.clamp(0.0, 1.0).sqrt() * (ANISOTROPIC_COS_NODES - 1) as f32;
+        let (i, fx) = cell(x, ANISOTROPIC_COS_NODES);
+        let cos2_phi = cos2_phi.mul_add(self.turn_sign, self.turn).clamp(0.0, 1.0);
+        // azimuth_coordinate.
+        let t = super::math::ln(cos2_phi.mul_add(self.aspect2_less_one, R::splat(1.0)))
+            * self.recip_ln_aspect2;
+        let (c, fc) = cell(
+            (t * (AZIMUTH_NODES - 1) as f32).clamp(0.0, (AZIMUTH_NODES - 1) as f32),
+            AZIMUTH_NODES,
+        );
+        let corner = self.base + c * ANISOTROPIC_COS_NODES as f32 + i;
+        // The strides of the azimuth, the aspect and the roughness.
+        let (azimuth, aspect) = (
+            ANISOTROPIC_COS_NODES as f32,
+            (ANISOTROPIC_COS_NODES * AZIMUTH_NODES) as f32,
+        );
+        let roughness = aspect * ASPECT_NODES as f32;
+        // (No closures: they may compile to calls, out of the kernels' instruction sets.)
+        let below = lerp(
+            plane(self.delta, corner, azimuth, fx, fc),
+            plane(self.delta, corner + aspect, azimuth, fx, fc),
+            self.fk,
+        );
+        let above = lerp(
+            plane(self.delta, corner + roughness, azimuth, fx, fc),
+            plane(self.delta, corner + roughness + aspect, azimuth, fx, fc),
+            self.fk,
+        );
+        lerp(below, above, self.fj)
+    }
+}
+
+/// The bilinear interpolation of `table` from node `k` along two axes: the next node at `k + 1`
+/// (position `s` between them) and at `k + stride` (position `t`).
+#[inline(always)]
+fn plane<R: Lanes>(table: &[f32], k: R, stride: f32, s: R, t: R) -> R {
+    lerp(pair(table, k, s), pair(table, k + stride, s), t)
+}
+
+/// `table[k] + (table[k + 1] − table[k]) t` per lane.
+#[inline(always)]
+fn pair<R: Lanes>(table: &[f32], k: R, t: R) -> R {
+    lerp(R::gather(table, k), R::gather(table, k + 1.0), t)
 }
 
 /// The grid coordinate of `m` along the roughness, in `[0, ROUGHNESS_NODES − 1]`.
@@ -234,26 +506,32 @@ pub fn fresnel_of_bounces<R: Lanes>(fresnel_average: Vec3, e_avg: R) -> V3<R> {
     )
 }
 
-/// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe at `row`.
+/// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe at `row` (`cos2_phi_o`:
+/// `cos²φ_o` in the tangent frame, used by an anisotropic lobe).
 #[inline(always)]
 #[must_use]
-pub fn scale_less_one<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_o: R) -> R {
-    let e = row.e(cos_theta_o);
+pub fn scale_less_one<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_o: R, cos2_phi_o: R) -> R {
+    let e = row.e(cos_theta_o, cos2_phi_o);
     (R::splat(1.0) - e) / e
 }
 
-/// `1 − E(μ)` of a lobe at `row`: what it loses at `μ`, never negative.
+/// `1 − E(μ, φ)` of a lobe at `row`: what it loses in that direction, never negative.
 #[inline(always)]
 #[must_use]
-fn loss<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta: R) -> R {
-    (R::splat(1.0) - row.e(cos_theta)).max(R::splat(0.0))
+pub fn loss<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta: R, cos2_phi: R) -> R {
+    R::splat(1.0) - row.e(cos_theta, cos2_phi)
 }
 
-/// Kulla & Conty's `(1 − E(μ_i))(1 − E(μ_o)) / (π (1 − E_avg))` of a lobe at `row` (the lobe
-/// without `F_ms`).
+/// Kulla & Conty's `(1 − E(ω_i))(1 − E(ω_o)) / (π (1 − E_avg))` of a lobe at `row` (the lobe
+/// without `F_ms`), each direction given by `μ` and `cos²φ` as [`AlbedoRow::e`].
 #[inline(always)]
 #[must_use]
-pub fn lobe_shape<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_i: R, cos_theta_o: R) -> R {
+pub fn lobe_shape<R: Lanes>(
+    row: &AlbedoRow<'_, R>,
+    [cos_theta_i, cos2_phi_i]: [R; 2],
+    [cos_theta_o, cos2_phi_o]: [R; 2],
+) -> R {
     let average_loss = (R::splat(1.0) - row.e_avg).max(R::splat(MIN_ALBEDO));
-    loss(row, cos_theta_i) * loss(row, cos_theta_o) / (average_loss * std::f32::consts::PI)
+    loss(row, cos_theta_i, cos2_phi_i) * loss(row, cos_theta_o, cos2_phi_o)
+        / (average_loss * std::f32::consts::PI)
 }
