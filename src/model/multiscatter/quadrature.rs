@@ -148,6 +148,13 @@ fn smooth_part(terms: &Terms, lobe: bool) -> Vec3 {
     }
 }
 
+/// The unit vector at the polar angle of sine `sin_theta` and cosine `cos_theta` from `z`, and
+/// at the azimuth `phi` from `x`.
+fn spherical(sin_theta: f64, cos_theta: f64, phi: f64) -> DVec3 {
+    let (sin_phi, cos_phi) = phi.sin_cos();
+    DVec3::new(sin_theta * cos_phi, sin_theta * sin_phi, cos_theta)
+}
+
 /// `∫ value(l, v) dω_l` over the hemisphere of `n = z` for a smooth `value` (a cosine-weighted
 /// lobe), by a product Gauss–Legendre rule in `(√cos θ_i, φ_i)`.
 fn smooth_integral(v: DVec3, mut value: impl FnMut(Vec3, Vec3) -> Vec3) -> DVec3 {
@@ -157,8 +164,7 @@ fn smooth_integral(v: DVec3, mut value: impl FnMut(Vec3, Vec3) -> Vec3) -> DVec3
         // cos θ_i = s²: dω = 2s ds dφ.
         let (cos_theta_i, sin_theta_i) = (s * s, (1.0 - s.powi(4)).sqrt());
         for &(t, w_t) in &rule_phi {
-            let (sin_phi, cos_phi) = (TAU * t).sin_cos();
-            let l = DVec3::new(sin_theta_i * cos_phi, sin_theta_i * sin_phi, cos_theta_i);
+            let l = spherical(sin_theta_i, cos_theta_i, TAU * t);
             let value = value(l.as_vec3(), v.as_vec3()).as_dvec3();
             sum += value * (2.0 * s * w_s * TAU * w_t);
         }
@@ -220,12 +226,7 @@ pub fn half_vector_integral<const U: usize, const P: usize>(
             c.clamp(-1.0, 1.0).acos()
         };
         for &(p, weight_p) in &rule_p {
-            let phi = phi_max * p;
-            let wm = DVec3::new(
-                sin_theta_m * phi.cos(),
-                sin_theta_m * phi.sin(),
-                cos_theta_m,
-            );
+            let wm = spherical(sin_theta_m, cos_theta_m, phi_max * p);
             let v_dot_m = v.dot(wm);
             let l = wm * (2.0 * v_dot_m) - v;
             let value = value(l.as_vec3(), v.as_vec3()).as_dvec3();
@@ -398,24 +399,37 @@ pub fn compute_table(distribution: Distribution, masking: Masking, threads: usiz
         e: [0.0; COS_NODES * ROUGHNESS_NODES],
         e_avg: [0.0; ROUGHNESS_NODES],
     };
-    let rows: Vec<&mut [f32]> = table.e.chunks_mut(COS_NODES).collect();
-    let mut rows: Vec<(usize, &mut [f32])> = rows.into_iter().enumerate().collect();
-    let per_thread = ROUGHNESS_NODES.div_ceil(threads.max(1));
-    std::thread::scope(|scope| {
-        for chunk in rows.chunks_mut(per_thread) {
-            scope.spawn(move || {
-                for (j, row) in chunk.iter_mut() {
-                    for (i, cell) in row.iter_mut().enumerate() {
-                        *cell = table_cell(distribution, masking, i, *j);
-                    }
-                }
-            });
-        }
+    fill_rows(&mut table.e, COS_NODES, threads, |j, i| {
+        table_cell(distribution, masking, i, j)
     });
     for (j, row) in table.e.chunks_exact(COS_NODES).enumerate() {
         table.e_avg[j] = average_of_row(row);
     }
     table
+}
+
+/// `cells`, rows of `row_length` each, computed on `threads` threads (a share of the rows
+/// each): `cell(r, i)` is cell `i` of row `r`.
+fn fill_rows(
+    cells: &mut [f32],
+    row_length: usize,
+    threads: usize,
+    cell: impl Fn(usize, usize) -> f32 + Sync,
+) {
+    let mut rows: Vec<(usize, &mut [f32])> = cells.chunks_mut(row_length).enumerate().collect();
+    let per_thread = rows.len().div_ceil(threads.max(1));
+    let cell = &cell;
+    std::thread::scope(|scope| {
+        for chunk in rows.chunks_mut(per_thread) {
+            scope.spawn(move || {
+                for (r, row) in chunk.iter_mut() {
+                    for (i, value) in row.iter_mut().enumerate() {
+                        *value = cell(*r, i);
+                    }
+                }
+            });
+        }
+    });
 }
 
 /// The points of the anisotropic rule in the CDF variable of the anisotropic table's cells.
@@ -492,26 +506,17 @@ pub fn compute_anisotropic_table(
         delta_avg: [0.0; ANISOTROPIC_ROUGHNESS_NODES * ASPECT_NODES],
     };
     // One row along μ per (j, k, c): the rows are contiguous.
-    let mut rows: Vec<(usize, &mut [f32])> = table
-        .delta
-        .chunks_mut(ANISOTROPIC_COS_NODES)
-        .enumerate()
-        .collect();
-    let per_thread = rows.len().div_ceil(threads.max(1));
-    std::thread::scope(|scope| {
-        for chunk in rows.chunks_mut(per_thread) {
-            scope.spawn(move || {
-                for (row_index, row) in chunk.iter_mut() {
-                    let c = *row_index % AZIMUTH_NODES;
-                    let k = *row_index / AZIMUTH_NODES % ASPECT_NODES;
-                    let j = *row_index / (AZIMUTH_NODES * ASPECT_NODES);
-                    for (i, cell) in row.iter_mut().enumerate() {
-                        *cell = anisotropic_table_cell(distribution, masking, [i, j, k, c]);
-                    }
-                }
-            });
-        }
-    });
+    fill_rows(
+        &mut table.delta,
+        ANISOTROPIC_COS_NODES,
+        threads,
+        |row, i| {
+            let c = row % AZIMUTH_NODES;
+            let k = row / AZIMUTH_NODES % ASPECT_NODES;
+            let j = row / (AZIMUTH_NODES * ASPECT_NODES);
+            anisotropic_table_cell(distribution, masking, [i, j, k, c])
+        },
+    );
     for j in 0..ANISOTROPIC_ROUGHNESS_NODES {
         for k in 0..ASPECT_NODES {
             table.delta_avg[j * ASPECT_NODES + k] = average_of_delta(&table.delta, j, k) as f32;
