@@ -675,34 +675,56 @@ fn every_entry_point_compensates() {
             compensated_sum > single_sum,
             "{compensated_sum} vs {single_sum}"
         );
-        // The hits API with a roughness per hit: each element is the per-call value of its
-        // substituted material.
+        // The hits API with a roughness per hit, and then with a tangent and a roughness_y per
+        // hit too (anisotropic: the anisotropic table): each element is the per-call value of
+        // its substituted material.
         let roughness: Vec<f32> = (0..count).map(|i| 0.05 + 0.03 * i as f32).collect();
+        let roughness_y: Vec<f32> = (0..count).map(|i| 1.2 - 0.03 * i as f32).collect();
+        let t: Vec<cook_torrance_vec3> = (0..count)
+            .map(|i| vec3(&Vec3::new((i as f32).cos(), (i as f32).sin(), 0.2)))
+            .collect();
         let stream =
             |data: *const std::ffi::c_void, stride: usize| cook_torrance_stream { data, stride };
         let absent = stream(std::ptr::null(), 0);
-        let vec3_stride = size_of::<cook_torrance_vec3>();
-        let hits = cook_torrance_hits {
-            n: stream(nc.as_ptr().cast(), vec3_stride),
-            t: absent,
-            l: stream(lc.as_ptr().cast(), vec3_stride),
-            v: stream(vc.as_ptr().cast(), vec3_stride),
-            material_id: absent,
-            roughness: stream(roughness.as_ptr().cast(), size_of::<f32>()),
-            roughness_y: absent,
-            diffuse: absent,
-            specular: absent,
-            u: absent,
-        };
-        let status = unsafe { cook_torrance_eval_hits(&raw, 1, &hits, out.as_mut_ptr(), count) };
-        assert_eq!(status, S::Ok);
-        for i in 0..count {
-            let textured = Material {
-                roughness: roughness[i],
-                ..*material
+        let (vec3_stride, float_stride) = (size_of::<cook_torrance_vec3>(), size_of::<f32>());
+        for anisotropic in [false, true] {
+            let optional = |data: *const std::ffi::c_void, stride: usize| {
+                if anisotropic {
+                    stream(data, stride)
+                } else {
+                    absent
+                }
             };
-            let expected = model::eval(&textured, n[i], l[i], v[i]);
-            assert_within_bound(out[i], expected, floor, &format!("hit {i}"));
+            let hits = cook_torrance_hits {
+                n: stream(nc.as_ptr().cast(), vec3_stride),
+                t: optional(t.as_ptr().cast(), vec3_stride),
+                l: stream(lc.as_ptr().cast(), vec3_stride),
+                v: stream(vc.as_ptr().cast(), vec3_stride),
+                material_id: absent,
+                roughness: stream(roughness.as_ptr().cast(), float_stride),
+                roughness_y: optional(roughness_y.as_ptr().cast(), float_stride),
+                diffuse: absent,
+                specular: absent,
+                u: absent,
+            };
+            let status =
+                unsafe { cook_torrance_eval_hits(&raw, 1, &hits, out.as_mut_ptr(), count) };
+            assert_eq!(status, S::Ok);
+            for i in 0..count {
+                let textured = Material {
+                    roughness: roughness[i],
+                    roughness_y: if anisotropic { roughness_y[i] } else { 0.0 },
+                    ..*material
+                };
+                let expected = if anisotropic {
+                    let t = Vec3::new(t[i].x, t[i].y, t[i].z);
+                    model::eval_tangent(&textured, n[i], t, l[i], v[i])
+                } else {
+                    model::eval(&textured, n[i], l[i], v[i])
+                };
+                let what = format!("hit {i} (anisotropic: {anisotropic})");
+                assert_within_bound(out[i], expected, floor, &what);
+            }
         }
         // Sampling: weight = eval/pdf, and the multiscatter lobe drawn for LOBE only, as often
         // as its probability says.
