@@ -18,7 +18,7 @@ use cook_torrance::model::multiscatter::{
     roughness_of_node,
 };
 use cook_torrance::model::{
-    self, Distribution, Fresnel, Masking, Material, Multiscatter, PRESETS, eval_terms,
+    self, Distribution, Fresnel, Masking, Material, Multiscatter, eval_terms,
 };
 use cook_torrance_status as S;
 use glam::DVec3;
@@ -402,11 +402,7 @@ fn compensated_anisotropic_lobes_pass_the_white_furnace() {
 #[test]
 fn anisotropic_entry_points_compensate() {
     let mut rng = support::rng::Rng::new(17);
-    let gold = PRESETS
-        .iter()
-        .find(|p| p.name == "gold")
-        .expect("the gold preset")
-        .material;
+    let gold = Material::preset("gold").expect("the gold preset");
     for mode in [Multiscatter::Scale, Multiscatter::Lobe] {
         let material = Material {
             roughness: 0.9,
@@ -523,11 +519,7 @@ fn the_multiscatter_lobe_is_reciprocal() {
 /// question for the issue, so only the brightening is checked there.
 #[test]
 fn compensated_gold_is_brighter_and_keeps_its_hue() {
-    let gold = PRESETS
-        .iter()
-        .find(|p| p.name == "gold")
-        .expect("the gold preset")
-        .material;
+    let gold = Material::preset("gold").expect("the gold preset");
     for mode in [Multiscatter::Scale, Multiscatter::Lobe] {
         for m in [0.5, 1.0] {
             let mut hue_change = 0.0f64;
