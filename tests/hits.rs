@@ -6,7 +6,7 @@
 mod support;
 
 use cook_torrance::ffi::*;
-use cook_torrance::model::{self, Distribution, Material};
+use cook_torrance::model::{self, Distribution, Form, Material, Multiscatter};
 use cook_torrance_status as S;
 use glam::Vec3;
 use proptest::prelude::*;
@@ -134,7 +134,9 @@ impl Arrays {
     }
 }
 
-/// Eight materials of random kinds, some anisotropic.
+/// Eight materials of random kinds, some anisotropic, and some of those that may compensate
+/// energy (the physical form of Beckmann and GGX) with SCALE or LOBE, which have packet kernels
+/// of their own.
 fn materials(rng: &mut Rng) -> Vec<cook_torrance_material> {
     let all: Vec<_> = combinations::all().collect();
     (0..8)
@@ -143,6 +145,10 @@ fn materials(rng: &mut Rng) -> Vec<cook_torrance_material> {
             let mut m = random_material(rng, form, d, g, f);
             if d != Distribution::BlinnPhong && k % 2 == 0 {
                 m.roughness_y = rng.log_range(0.05, 1.0) as f32;
+            }
+            if form == Form::Physical && d != Distribution::BlinnPhong {
+                m.multiscatter =
+                    [Multiscatter::None, Multiscatter::Scale, Multiscatter::Lobe][rng.below(3)];
             }
             (&m).into()
         })

@@ -267,6 +267,38 @@ fn the_tables_interpolate_within_their_measured_error() {
     }
 }
 
+/// The batches' row of a roughness every element shares (`uniform_row`, the cubic along the
+/// roughness combined once) is the table at that roughness, rounding aside, inside and outside
+/// the table's range of roughness, at every cosine from grazing to normal.
+#[test]
+fn a_uniform_row_is_the_table_at_its_roughness() {
+    for (distribution, masking, name) in KINDS {
+        let tables = Tables::of(distribution, masking);
+        let mut worst = 0.0f64;
+        for m in [
+            1e-4, 0.01, 0.013, 0.05, 0.0731, 0.2, 0.5, 0.999, 1.7, 4.0, 30.0,
+        ] {
+            let uniform = tables.uniform_row(m);
+            let (row, at) = (uniform.lanes::<f32>(), tables.at::<f32>(m, None));
+            assert_eq!(
+                row.loss_avg.to_bits(),
+                at.loss_avg.to_bits(),
+                "{name} m {m}"
+            );
+            for k in 0..=200 {
+                let mu = (k as f32 / 200.0).powi(2);
+                for mu in [mu, mu * 0.999, 1e-6] {
+                    let (got, want) = (row.e(mu, 1.0), at.e(mu, 1.0));
+                    worst = worst.max(f64::from((got - want).abs()));
+                }
+            }
+        }
+        eprintln!("{name}: uniform rows within {worst:.1e} of the table");
+        // A few roundings of numbers below 1.
+        assert!(worst < 1e-6, "{name}: {worst:e}");
+    }
+}
+
 /// White furnace: `FRESNEL_ONE`, specular 1, no diffuse term; both compensations bring the
 /// directional albedo of every distribution and masking into [0.99, 1] (1 + the quadrature's
 /// and the tables' measured errors, 2e-4; measured: 0.9997–1.0001) where the single lobe loses

@@ -19,7 +19,8 @@ use super::fresnel::is_grey;
 use super::geometry::{Azimuths, Geometry};
 use super::material::{Form, Masking, Material, Multiscatter};
 use super::multiscatter::{
-    AlbedoRow, Tables, fresnel_average, fresnel_of_bounces, lobe_shape, loss, scale_less_one,
+    AlbedoRow, Tables, UniformRow, fresnel_average, fresnel_of_bounces, lobe_shape, loss,
+    scale_less_one,
 };
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
@@ -141,6 +142,9 @@ pub(crate) struct Shared {
     pub fresnel_average: Vec3,
     /// The albedo tables of the material's distribution and masking.
     pub tables: Tables,
+    /// Lobe `j`'s isotropic albedo when every lane has the material's roughness for it
+    /// ([`Shared::with_uniform_rows`]); `None`: looked up per lane.
+    pub uniform: [Option<UniformRow>; 2],
 }
 
 impl Shared {
@@ -156,7 +160,25 @@ impl Shared {
             grey: is_grey(material.eta, material.k),
             fresnel_average,
             tables: Tables::of(material.distribution, material.masking),
+            uniform: [None, None],
         }
+    }
+
+    /// [`Shared::of`] for a batch in which every lane has the material's roughness
+    /// (`uniform_roughness`; the second lobe's always is): the isotropic albedo of the lobes
+    /// that a compensating material uses, interpolated along the roughness once. Not for the
+    /// per-call functions, which would compute a row of the table to read two of its nodes.
+    #[must_use]
+    pub fn with_uniform_rows(material: &Material, uniform_roughness: bool) -> Self {
+        let mut shared = Self::of(material);
+        if material.multiscatter != Multiscatter::None {
+            let tables = shared.tables;
+            shared.uniform = [
+                uniform_roughness.then(|| tables.uniform_row(material.roughness)),
+                (material.weight2 != 0.0).then(|| tables.uniform_row(material.roughness2)),
+            ];
+        }
+        shared
     }
 }
 
@@ -308,7 +330,7 @@ fn lobe_compensation<R: Lanes>(
     shared: &Shared,
     j: usize,
 ) -> V3<R> {
-    let row = albedo_row(shared, lobes.roughness[j], azimuths.is_some());
+    let row = albedo_row(shared, j, lobes.roughness[j], azimuths.is_some());
     // cos²φ matters to anisotropic lobes only.
     let (cos2_phi_i, cos2_phi_o) = match azimuths {
         Some(a) => (a.cos2_phi_i, a.cos2_phi_o),
@@ -323,7 +345,7 @@ fn lobe_compensation<R: Lanes>(
         );
         lobe_shape(&row, i, o) * lobe_weight(material, j)
     };
-    fresnel_of_bounces(shared.fresnel_average, row.e_avg).scale(factor)
+    fresnel_of_bounces(shared.fresnel_average, row.loss_avg).scale(factor)
 }
 
 /// The weight `w_j` of lobe `j`: `1 − weight2` and `weight2`.
@@ -360,12 +382,13 @@ pub(crate) fn lobe_albedos<R: Lanes>(
         .take(lobes)
         .enumerate()
     {
-        let row = albedo_row(shared, (m_x, m_y), cos2_phi_o.is_some());
+        let row = albedo_row(shared, j, (m_x, m_y), cos2_phi_o.is_some());
         let w = lobe_weight(material, j);
-        let cos2_phi_o = cos2_phi_o.unwrap_or(R::splat(1.0));
-        single = single + row.e(cos_theta_o, cos2_phi_o) * w;
-        let f_ms = fresnel_of_bounces(shared.fresnel_average, row.e_avg);
-        multiple = multiple + f_ms.scale(loss(&row, cos_theta_o, cos2_phi_o) * w);
+        // One lookup serves both.
+        let loss = loss(&row, cos_theta_o, cos2_phi_o.unwrap_or(R::splat(1.0)));
+        single = single + (R::splat(1.0) - loss) * w;
+        let f_ms = fresnel_of_bounces(shared.fresnel_average, row.loss_avg);
+        multiple = multiple + f_ms.scale(loss * w);
     }
     (single, multiple)
 }
@@ -444,15 +467,20 @@ impl<R: Lanes> Lobes<R> {
     }
 }
 
-/// The albedo tables at a lobe of roughness `m_x` along the tangent and `m_y` along the
+/// The albedo tables at lobe `j` of roughness `m_x` along the tangent and `m_y` along the
 /// bitangent when `anisotropic` (with a tangent), else isotropic of `m_x`.
 #[inline(always)]
 fn albedo_row<R: Lanes>(
     shared: &Shared,
+    j: usize,
     (m_x, m_y): (R, R),
     anisotropic: bool,
-) -> AlbedoRow<'static, R> {
-    shared.tables.at(m_x, anisotropic.then_some(m_y))
+) -> AlbedoRow<'_, R> {
+    match &shared.uniform[j] {
+        // An isotropic lobe whose roughness every lane shares: interpolated along it once.
+        Some(row) if !anisotropic => row.lanes(),
+        _ => shared.tables.at(m_x, anisotropic.then_some(m_y)),
+    }
 }
 
 /// `(D_n, G)` of one lobe of roughness `m_x` along the tangent and `m_y` along the bitangent

@@ -35,6 +35,12 @@
 //!   90° (`cos²φ → sin²φ`).
 //!
 //! `E_avg` is the exact hemispherical average of the interpolated `E`, both tables included.
+//!
+//! Both are interpolated as losses `1 − E`, which are exact in `f32` at each node where
+//! `E ≥ ½`: a smooth lobe's small loss keeps its relative precision, and the paths (fused
+//! multiply–adds or not) agree to a few units of it. A batch whose elements share a roughness
+//! combines the cubic along the roughness once per lobe ([`UniformRow`]) and reads two nodes
+//! per lookup instead of eight.
 
 pub mod quadrature;
 mod anisotropic_tables;
@@ -225,7 +231,7 @@ impl Tables {
             pair(&table.delta_avg, corner, fk),
             pair(&table.delta_avg, corner + ASPECT_NODES as f32, fk),
         );
-        row.e_avg = row.e_avg + lerp(below, above, fj);
+        row.loss_avg = row.loss_avg - lerp(below, above, fj);
         row.anisotropy = Some(Anisotropy {
             delta: &table.delta,
             base: corner * (AZIMUTH_NODES * ANISOTROPIC_COS_NODES) as f32,
@@ -238,6 +244,43 @@ impl Tables {
             recip_ln_aspect2: (ln_aspect * 2.0).max(R::splat(1e-6)).recip(),
         });
         row
+    }
+
+    /// The isotropic table at the roughness `m` of every lane, interpolated along the
+    /// roughness once ([`UniformRow`]), clamped as [`Tables::at`].
+    #[must_use]
+    pub fn uniform_row(&self, m: f32) -> UniformRow {
+        let row = self.at::<f32>(m, None);
+        UniformRow {
+            loss: row.nodes(),
+            loss_avg: row.loss_avg,
+        }
+    }
+}
+
+/// One lobe's isotropic albedo at a roughness that every lane shares (a batch of one material
+/// whose roughness is not streamed): the cubic along the roughness already combined at every
+/// node of `μ`, so that [`AlbedoRow::loss`] interpolates two nodes of it where it would read
+/// eight of the table. The same function of `μ`, rounded once more.
+#[derive(Clone, Copy, Debug)]
+pub struct UniformRow {
+    /// `1 − E(μ_i, m)` at node `i`.
+    loss: [f32; COS_NODES],
+    /// `1 − E_avg(m)`.
+    loss_avg: f32,
+}
+
+impl UniformRow {
+    /// The row in every lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn lanes<R: Lanes>(&self) -> AlbedoRow<'_, R> {
+        AlbedoRow {
+            table: &self.loss,
+            cubic: None,
+            loss_avg: R::splat(self.loss_avg),
+            anisotropy: None,
+        }
     }
 }
 
@@ -258,7 +301,7 @@ impl AlbedoTable {
 
     /// [`AlbedoTable::at`] the grid coordinate `x` along the roughness: the four rows of
     /// Catmull–Rom's cubic around it (the ends repeated at the table's edges), their weights, and
-    /// `E_avg(m)`, the same combination of the rows' averages.
+    /// `1 − E_avg(m)`, the same combination of the rows' losses.
     #[inline(always)]
     fn at_coordinate<R: Lanes>(&self, x: R) -> AlbedoRow<'_, R> {
         let (j, t) = cell(x, ROUGHNESS_NODES);
@@ -276,20 +319,22 @@ impl AlbedoTable {
             (t2 * 4.0 - t3 * 3.0 + t) * 0.5,
             (t3 - t2) * 0.5,
         ];
-        let mut e_avg = R::splat(0.0);
+        let (one, mut loss_avg) = (R::splat(1.0), R::splat(0.0));
         for k in 0..4 {
-            e_avg = R::gather(&self.e_avg, rows[k]).mul_add(weights[k], e_avg);
+            loss_avg = (one - R::gather(&self.e_avg, rows[k])).mul_add(weights[k], loss_avg);
         }
         AlbedoRow {
-            e: &self.e,
-            rows: [
-                rows[0] * COS_NODES as f32,
-                rows[1] * COS_NODES as f32,
-                rows[2] * COS_NODES as f32,
-                rows[3] * COS_NODES as f32,
-            ],
-            weights,
-            e_avg,
+            table: &self.e,
+            cubic: Some(Cubic {
+                rows: [
+                    rows[0] * COS_NODES as f32,
+                    rows[1] * COS_NODES as f32,
+                    rows[2] * COS_NODES as f32,
+                    rows[3] * COS_NODES as f32,
+                ],
+                weights,
+            }),
+            loss_avg,
             anisotropy: None,
         }
     }
@@ -305,16 +350,28 @@ impl AlbedoTable {
 /// The tables at one lobe's roughness per lane ([`Tables::at`]).
 #[derive(Clone, Copy, Debug)]
 pub struct AlbedoRow<'a, R: Lanes> {
-    /// The isotropic table's `E`.
-    e: &'a [f32; COS_NODES * ROUGHNESS_NODES],
-    /// The index of the first node of each of the four rows of the cubic.
-    rows: [R; 4],
-    /// The weights of the four rows.
-    weights: [R; 4],
-    /// `E_avg` of the lobe.
-    pub e_avg: R,
+    /// The isotropic table's `E` (with `cubic`), or one row of the losses `1 − E`
+    /// ([`UniformRow`], without).
+    table: &'a [f32],
+    /// The rows of `table` that the cubic along the roughness combines.
+    cubic: Option<Cubic<R>>,
+    /// `1 − E_avg` of the lobe. `E` and `E_avg` are interpolated as losses `1 − E`: each
+    /// node's is exact in `f32` where `E ≥ ½`, so that the small loss of a smooth lobe keeps its
+    /// relative precision (an interpolated `E` is rounded to a few 1e-8, which is 1e-5 of a
+    /// loss of 3e-3).
+    pub loss_avg: R,
     /// The anisotropic table's cell, for an anisotropic lobe.
     anisotropy: Option<Anisotropy<'a, R>>,
+}
+
+/// The four rows of the isotropic table around a lobe's roughness, per lane
+/// ([`AlbedoTable::at`]).
+#[derive(Clone, Copy, Debug)]
+struct Cubic<R> {
+    /// The index of the first node of each row.
+    rows: [R; 4],
+    /// Catmull–Rom's weights of the rows.
+    weights: [R; 4],
 }
 
 /// The cell of [`AnisotropicTable`] of one lobe per lane.
@@ -340,21 +397,62 @@ struct Anisotropy<'a, R: Lanes> {
 }
 
 impl<R: Lanes> AlbedoRow<'_, R> {
-    /// `E` per lane at `μ = cos_theta` (and `cos²φ = cos2_phi` in the tangent frame, for an
-    /// anisotropic lobe), in `[MIN_ALBEDO, 1]`.
+    /// `1 − E` per lane at `μ = cos_theta` (and `cos²φ = cos2_phi` in the tangent frame, for an
+    /// anisotropic lobe): what the lobe loses in that direction, in `[0, 1 − MIN_ALBEDO]`.
+    #[inline(always)]
+    #[must_use]
+    pub fn loss(&self, cos_theta: R, cos2_phi: R) -> R {
+        let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
+        let (i, fx) = cell(x, COS_NODES);
+        let one = R::splat(1.0);
+        let mut loss = match &self.cubic {
+            Some(cubic) => {
+                let mut loss = R::splat(0.0);
+                for k in 0..4 {
+                    let node = cubic.rows[k] + i;
+                    let (a, b) = (
+                        R::gather(self.table, node),
+                        R::gather(self.table, node + 1.0),
+                    );
+                    loss = lerp(one - a, one - b, fx).mul_add(cubic.weights[k], loss);
+                }
+                loss
+            }
+            None => pair(self.table, i, fx),
+        };
+        if let Some(a) = &self.anisotropy {
+            loss = loss - a.delta(cos_theta, cos2_phi);
+        }
+        loss.clamp(0.0, 1.0 - MIN_ALBEDO)
+    }
+
+    /// `E` per lane, `1 −` [`AlbedoRow::loss`]: in `[MIN_ALBEDO, 1]`.
     #[inline(always)]
     #[must_use]
     pub fn e(&self, cos_theta: R, cos2_phi: R) -> R {
-        let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
-        let (i, fx) = cell(x, COS_NODES);
-        let mut e = R::splat(0.0);
-        for k in 0..4 {
-            e = pair(self.e, self.rows[k] + i, fx).mul_add(self.weights[k], e);
-        }
-        if let Some(a) = &self.anisotropy {
-            e = e + a.delta(cos_theta, cos2_phi);
-        }
-        e.clamp(MIN_ALBEDO, 1.0)
+        R::splat(1.0) - self.loss(cos_theta, cos2_phi)
+    }
+}
+
+impl AlbedoRow<'_, f32> {
+    /// The isotropic loss `1 − E` at every node of `μ`, the cubic's combination of its rows'
+    /// (for [`UniformRow`]). Without fused multiply–adds, which the baseline instruction set
+    /// would call a function for: the loop is vectorized instead.
+    fn nodes(&self) -> [f32; COS_NODES] {
+        let Some(cubic) = &self.cubic else {
+            return std::array::from_fn(|i| self.table[i]);
+        };
+        // Each row's first node, a whole number below the table's length (AlbedoTable::at).
+        let rows = cubic
+            .rows
+            .map(|first| &self.table[first as usize..][..COS_NODES]);
+        let w = cubic.weights;
+        std::array::from_fn(|i| {
+            (1.0 - rows[0][i]) * w[0]
+                + (1.0 - rows[1][i]) * w[1]
+                + (1.0 - rows[2][i]) * w[2]
+                + (1.0 - rows[3][i]) * w[3]
+        })
     }
 }
 
@@ -491,14 +589,15 @@ fn integrate_fresnel_average(fresnel: Fresnel, eta: Vec3, k: Vec3) -> Vec3 {
     )
 }
 
-/// Kulla & Conty's `F_ms = F_avg² E_avg / (1 − F_avg (1 − E_avg))` per channel.
+/// Kulla & Conty's `F_ms = F_avg² E_avg / (1 − F_avg (1 − E_avg))` per channel, of the
+/// lobe's `loss_avg = 1 − E_avg`.
 #[inline(always)]
 #[must_use]
-pub fn fresnel_of_bounces<R: Lanes>(fresnel_average: Vec3, e_avg: R) -> V3<R> {
+pub fn fresnel_of_bounces<R: Lanes>(fresnel_average: Vec3, loss_avg: R) -> V3<R> {
     let f = V3::splat_vec3(fresnel_average);
-    let one = V3::splat(R::splat(1.0));
-    let e = V3::splat(e_avg);
-    let denominator = (e + V3::splat(R::splat(-1.0))) * f + one;
+    let one = R::splat(1.0);
+    let e_avg = one - loss_avg;
+    let denominator = f.scale(-loss_avg) + V3::splat(one);
     V3::new(
         e_avg * f.x * f.x / denominator.x,
         e_avg * f.y * f.y / denominator.y,
@@ -511,15 +610,15 @@ pub fn fresnel_of_bounces<R: Lanes>(fresnel_average: Vec3, e_avg: R) -> V3<R> {
 #[inline(always)]
 #[must_use]
 pub fn scale_less_one<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_o: R, cos2_phi_o: R) -> R {
-    let e = row.e(cos_theta_o, cos2_phi_o);
-    (R::splat(1.0) - e) / e
+    let loss = row.loss(cos_theta_o, cos2_phi_o);
+    loss / (R::splat(1.0) - loss)
 }
 
 /// `1 − E(μ, φ)` of a lobe at `row`: what it loses in that direction, never negative.
 #[inline(always)]
 #[must_use]
 pub fn loss<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta: R, cos2_phi: R) -> R {
-    R::splat(1.0) - row.e(cos_theta, cos2_phi)
+    row.loss(cos_theta, cos2_phi)
 }
 
 /// Kulla & Conty's `(1 − E(ω_i))(1 − E(ω_o)) / (π (1 − E_avg))` of a lobe at `row` (the lobe
@@ -531,7 +630,7 @@ pub fn lobe_shape<R: Lanes>(
     [cos_theta_i, cos2_phi_i]: [R; 2],
     [cos_theta_o, cos2_phi_o]: [R; 2],
 ) -> R {
-    let average_loss = (R::splat(1.0) - row.e_avg).max(R::splat(MIN_ALBEDO));
+    let average_loss = row.loss_avg.max(R::splat(MIN_ALBEDO));
     loss(row, cos_theta_i, cos2_phi_i) * loss(row, cos_theta_o, cos2_phi_o)
         / (average_loss * std::f32::consts::PI)
 }
