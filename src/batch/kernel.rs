@@ -653,7 +653,13 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32, const M: bool>(
     );
     let two_sided = material.two_sided();
     let params = Params::<R>::of(&material);
-    let shared = &Shared::with_uniform_rows(&material, true);
+    // The kernels without compensation keep `Shared::of` inlined, its constants (whether the
+    // index is grey) visible to the loop as before.
+    let shared = &if M {
+        Shared::with_uniform_rows(&material, true)
+    } else {
+        Shared::of(&material)
+    };
     let zero = V3::splat(R::splat(0.0));
     let mut invalid = 0;
     let mut kept = [0u16; 2 * MAX_LANES];
@@ -966,11 +972,12 @@ fn run_packet<
         },
         ..*material
     };
-    // The anisotropic lobes of the kernels with tangents are looked up per lane.
-    let shared = &if T {
-        Shared::of(&material)
-    } else {
+    // The anisotropic lobes of the kernels with tangents are looked up per lane; the kernels
+    // without compensation keep `Shared::of` inlined, as `run` does.
+    let shared = &if M && !T {
         Shared::with_uniform_rows(&material, !packet.streamed.roughness)
+    } else {
+        Shared::of(&material)
     };
     let two_sided = material.two_sided();
     packet.pad(R::LANES, &material);
