@@ -164,17 +164,17 @@ impl Shared {
         }
     }
 
-    /// [`Shared::of`] for a batch in which every lane has the material's roughness
-    /// (`uniform_roughness`; the second lobe's always is): the isotropic albedo of the lobes
-    /// that a compensating material uses, interpolated along the roughness once. Not for the
-    /// per-call functions, which would compute a row of the table to read two of its nodes.
+    /// [`Shared::of`] for a batch in which every lane has the material's roughnesses: the
+    /// isotropic albedo of the lobes that a compensating material uses, interpolated along the
+    /// roughness once. Not for the per-call functions, which would compute a row of the table
+    /// to read two of its nodes.
     #[must_use]
-    pub fn with_uniform_rows(material: &Material, uniform_roughness: bool) -> Self {
+    pub fn with_uniform_rows(material: &Material) -> Self {
         let mut shared = Self::of(material);
         if material.multiscatter != Multiscatter::None {
             let tables = shared.tables;
             shared.uniform = [
-                uniform_roughness.then(|| tables.uniform_row(material.roughness)),
+                Some(tables.uniform_row(material.roughness)),
                 (material.weight2 != 0.0).then(|| tables.uniform_row(material.roughness2)),
             ];
         }

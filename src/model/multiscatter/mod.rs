@@ -38,9 +38,9 @@
 //!
 //! Both are interpolated as losses `1 − E`, which are exact in `f32` at each node where
 //! `E ≥ ½`: a smooth lobe's small loss keeps its relative precision, and the paths (fused
-//! multiply–adds or not) agree to a few units of it. A batch whose elements share a roughness
-//! combines the cubic along the roughness once per lobe ([`UniformRow`]) and reads two nodes
-//! per lookup instead of eight.
+//! multiply–adds or not) agree to a few units of it. A batch of one material combines the
+//! cubic along the roughness once per lobe ([`UniformRow`]) and reads two nodes per lookup
+//! instead of eight.
 
 pub mod quadrature;
 mod anisotropic_tables;
@@ -258,8 +258,8 @@ impl Tables {
     }
 }
 
-/// One lobe's isotropic albedo at a roughness that every lane shares (a batch of one material
-/// whose roughness is not streamed): the cubic along the roughness already combined at every
+/// One lobe's isotropic albedo at a roughness that every lane shares (a batch of one
+/// material): the cubic along the roughness already combined at every
 /// node of `μ`, so that [`AlbedoRow::loss`] interpolates two nodes of it where it would read
 /// eight of the table. The same function of `μ`, rounded once more.
 #[derive(Clone, Copy, Debug)]
