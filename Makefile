@@ -42,7 +42,10 @@ build:
 ISA_TESTS := --test values --test bad_input --test fuzz_ffi --test kernels --test hits
 test: test-deps lint
 	$(CARGO) build --features test-hooks
-	COOK_TORRANCE_NO_SKIP=1 $(CARGO) test --no-fail-fast --features test-hooks
+	# One job: cargo test builds the crate twice (the library, with the dev-dependencies'
+	# features, and its unit tests); side by side the two builds of the kernels take up to
+	# 22.4 GB of a 24 GB machine, and with more kernels they were killed for memory.
+	COOK_TORRANCE_NO_SKIP=1 $(CARGO) test -j 1 --no-fail-fast --features test-hooks
 	for isa in portable avx2 avx512; do \
 	    echo "== batch tests with COOK_TORRANCE_ISA=$$isa"; \
 	    COOK_TORRANCE_ISA=$$isa $(CARGO) test --features test-hooks $(ISA_TESTS) || exit 1; \
