@@ -36,16 +36,13 @@ all: build
 build:
 	$(CARGO) build --release
 
-# The tests link C programs against target/debug/libcook_torrance.{a,so}: build them first.
-# The value, bad-input, fuzz and kernel tests run again on each instruction-set path
-# (COOK_TORRANCE_ISA; a path this CPU lacks falls back to the fastest it has).
+# The tests link C programs against the libcook_torrance.{a,so} that cargo test builds (in
+# target/debug/deps): the crate and its kernels are compiled once. The value, bad-input, fuzz
+# and kernel tests run again on each instruction-set path (COOK_TORRANCE_ISA; a path this CPU
+# lacks falls back to the fastest it has).
 ISA_TESTS := --test values --test bad_input --test fuzz_ffi --test kernels --test hits
 test: test-deps lint
-	$(CARGO) build --features test-hooks
-	# One job: cargo test builds the crate twice (the library, with the dev-dependencies'
-	# features, and its unit tests); side by side the two builds of the kernels take up to
-	# 22.4 GB of a 24 GB machine, and with more kernels they were killed for memory.
-	COOK_TORRANCE_NO_SKIP=1 $(CARGO) test -j 1 --no-fail-fast --features test-hooks
+	COOK_TORRANCE_NO_SKIP=1 $(CARGO) test --no-fail-fast --features test-hooks
 	for isa in portable avx2 avx512; do \
 	    echo "== batch tests with COOK_TORRANCE_ISA=$$isa"; \
 	    COOK_TORRANCE_ISA=$$isa $(CARGO) test --features test-hooks $(ISA_TESTS) || exit 1; \

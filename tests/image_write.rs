@@ -4,6 +4,7 @@
 mod support;
 
 use cook_torrance::ffi::*;
+use cook_torrance::picture::rgbe::encode;
 use cook_torrance_status as S;
 use std::ffi::{CStr, CString, c_char};
 use std::path::Path;
@@ -389,4 +390,43 @@ fn the_longest_file_name_is_written() {
         "nothing else left: {:?}",
         entries(&dir)
     );
+}
+
+/// Value of an RGBE mantissa step at exponent byte `e`: `2^(e − 136)` (Ward, "Real Pixels",
+/// Graphics Gems II, 1991).
+fn step(e: i32) -> f64 {
+    (f64::from(e) - 136.0).exp2()
+}
+
+/// The value of RGBE bytes.
+fn decode(p: [u8; 4]) -> [f64; 3] {
+    if p[3] == 0 {
+        return [0.0; 3];
+    }
+    [0, 1, 2].map(|i| f64::from(p[i]) * step(i32::from(p[3])))
+}
+
+/// Every encoding is the nearest the format holds for its largest channel: at most half a
+/// mantissa step away, and its neighbours in that exponent no closer.
+#[test]
+fn rgbe_encodings_are_correctly_rounded() {
+    let mut x = f32::from_bits(1);
+    while x.is_finite() {
+        for v in [x, x * 1.3, x * 0.77, x.next_up()] {
+            let got = decode(encode([v, 0.5 * v, 0.0]));
+            let max_representable = 255.0 * step(255);
+            let want = f64::from(v).min(max_representable);
+            let e = encode([v, 0.0, 0.0])[3].max(1);
+            assert!(
+                (got[0] - want).abs() <= 0.5 * step(i32::from(e)) * (1.0 + 1e-12)
+                    || f64::from(v) > max_representable,
+                "{v:e}: {got:?}"
+            );
+        }
+        x *= 2.0;
+    }
+    assert_eq!(encode([f32::MAX; 3]), [255, 255, 255, 255]);
+    assert_eq!(encode([f32::from_bits(1); 3]), [0; 4]);
+    assert_eq!(encode([-1.0, 0.0, f32::NAN]), [0; 4]);
+    assert_eq!(decode(encode([1.0, 0.5, 0.25])), [1.0, 0.5, 0.25]);
 }

@@ -5,6 +5,7 @@
 
 mod support;
 
+use cook_torrance::model::geometry::{Geometry, unit_normal_and_view};
 use cook_torrance::model::{self, Distribution, Fresnel, Masking, Material, Multiscatter};
 use glam::Vec3;
 use support::chi2;
@@ -348,6 +349,29 @@ fn monte_carlo_albedo_matches_a_quadrature_of_eval() {
             (mean - e).abs() <= 3.0 * sigma + 2e-3 * e,
             "{m:?} at {deg}°: MC {mean} ± {sigma}, quadrature {e}"
         );
+    }
+}
+
+/// The sampler's cosine is the geometry's `n·v`, bit for bit, at any lengths and angles.
+#[test]
+fn the_samplers_cosine_is_the_geometrys() {
+    let mut x = 0x9E37_79B9u32;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        (x as f32 / u32::MAX as f32) * 2.0 - 1.0
+    };
+    for i in 0..10_000 {
+        let scale = 2f32.powi(i % 200 - 100);
+        let n = Vec3::new(next(), next(), next()) * scale;
+        let v = Vec3::new(next(), next(), next() * 1e-6);
+        if n == Vec3::ZERO || v == Vec3::ZERO {
+            continue;
+        }
+        let g = Geometry::from_directions(n, v, v, false);
+        let (_, _, cos_theta) = unit_normal_and_view::<f32>(n.into(), v.into());
+        assert_eq!(cos_theta.to_bits(), g.cos_theta_o.to_bits(), "{n} {v}");
     }
 }
 

@@ -5,8 +5,8 @@
 //! element at a time, `f32`), AVX2 + FMA (8 lanes) and AVX-512 (16 lanes), with explicit
 //! intrinsics. The path is chosen once per process ([`active`]). The shading points' packet
 //! kernels ([`Packet`]) evaluate likewise; their sampling kernels, which hold the sampler, the
-//! density and the model, are compiled per distribution × masking for AVX2 alone (see
-//! `ANY_FRESNEL`).
+//! density and the model, and the kernels of materials with energy compensation are compiled
+//! per distribution × masking for AVX2 alone (see `ANY_FRESNEL`).
 //!
 //! Each vector of elements is first tested for the lanes that may reflect (a conservative sign
 //! test of `n·l` and `n·v`, `may_reflect`); when most may, it is evaluated at once, else it is
@@ -386,9 +386,9 @@ trait Family {
     /// GGX): its Fresnel term matched at each use ([`ANY_FRESNEL`]). The compensation is
     /// compiled into these kernels only (the kernels of [`Family::entry`] have `M` false: see
     /// `eval_reflection`): in every one of all four Fresnel terms and both instruction sets it
-    /// doubled the crate's build time and its memory. For the same reason there are no
-    /// compensated packet kernels yet: the hits API and the sampling batches compute such
-    /// materials with the per-call functions.
+    /// doubled the crate's build time and its memory. For the same reason the compensated
+    /// packet kernels (evaluating and sampling) are compiled for AVX2 alone, as the sampling
+    /// kernels are.
     fn compensated<const D: u32, const G: u32>(isa: Isa) -> Self::Entry;
 }
 
@@ -432,16 +432,16 @@ family!(Batches, Kernel, |isa| match isa {
 family!(Packets<false>, Option<[PacketKernel; 2]>, |isa| match isa {
     #[cfg(target_arch = "x86_64")]
     Isa::Avx2 => Some([
-        avx2_packet::<D, G, F, false, false>,
-        avx2_packet::<D, G, F, true, false>
+        avx2_packet::<D, G, F, false, false, false>,
+        avx2_packet::<D, G, F, true, false, false>
     ]),
     #[cfg(target_arch = "x86_64")]
     Isa::Avx512 => Some([
-        avx512_packet::<D, G, F, false, false>,
-        avx512_packet::<D, G, F, true, false>
+        avx512_packet::<D, G, F, false, false, false>,
+        avx512_packet::<D, G, F, true, false, false>
     ]),
     _ => None,
-}, compensated: |_isa| None);
+}, compensated: |isa| any_fresnel_packets::<D, G, false, true>(isa));
 /// The `F` of the sampling kernels and of the compensated ones ([`Family::compensated`]): the
 /// Fresnel term is the material's, matched at each use (a branch that every vector takes the
 /// same way), not compiled into kernels of its own. Only these kernels compensate energy.
@@ -450,14 +450,25 @@ const ANY_FRESNEL: u32 = u32::MAX;
 // distribution × masking, and for AVX2 only, which AVX-512 processors run too (the two paths
 // compute the same bits). Four Fresnel terms and two instruction sets would make eight times
 // the code, which the crate's build could not afford.
-family!(Packets<true>, Option<[PacketKernel; 2]>, |isa| match isa {
-    #[cfg(target_arch = "x86_64")]
-    Isa::Avx2 | Isa::Avx512 => Some([
-        avx2_packet::<D, G, ANY_FRESNEL, false, true>,
-        avx2_packet::<D, G, ANY_FRESNEL, true, true>
-    ]),
-    _ => None,
-}, compensated: |_isa| None);
+family!(Packets<true>, Option<[PacketKernel; 2]>,
+    |isa| any_fresnel_packets::<D, G, true, false>(isa),
+    compensated: |isa| any_fresnel_packets::<D, G, true, true>(isa));
+
+/// The packet kernels of `D`, `G` with the material's Fresnel term ([`ANY_FRESNEL`]), without
+/// and with tangents, sampling when `S` and compensating energy when `M`: compiled for AVX2
+/// alone, which AVX-512 processors run too.
+fn any_fresnel_packets<const D: u32, const G: u32, const S: bool, const M: bool>(
+    isa: Isa,
+) -> Option<[PacketKernel; 2]> {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 | Isa::Avx512 => Some([
+            avx2_packet::<D, G, ANY_FRESNEL, false, S, M>,
+            avx2_packet::<D, G, ANY_FRESNEL, true, S, M>,
+        ]),
+        _ => None,
+    }
+}
 
 fn by_distribution<K: Family>(isa: Isa, material: &Material) -> K::Entry {
     match material.distribution {
@@ -532,12 +543,19 @@ macro_rules! kernel_for {
     (@packet $(#[$attr:meta])* $packet:ident, $lanes:ty, $safety:literal) => {
         #[doc = concat!("# Safety\n", $safety)]
         $(#[$attr])*
-        unsafe fn $packet<const D: u32, const G: u32, const F: u32, const T: bool, const S: bool>(
+        unsafe fn $packet<
+            const D: u32,
+            const G: u32,
+            const F: u32,
+            const T: bool,
+            const S: bool,
+            const M: bool,
+        >(
             material: &Material,
             packet: &mut Packet,
         ) {
             let _environment = FpEnvironment::default_for_kernels();
-            run_packet::<$lanes, D, G, F, T, S>(material, packet);
+            run_packet::<$lanes, D, G, F, T, S, M>(material, packet);
         }
     };
 }
@@ -636,9 +654,9 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32, const M: bool>(
     let two_sided = material.two_sided();
     let params = Params::<R>::of(&material);
     // The kernels without compensation keep `Shared::of` inlined, its constants (whether the
-    // index is grey) visible to the loop.
+    // index is grey) visible to the loop as before.
     let shared = &if M {
-        Shared::with_uniform_rows(&material)
+        Shared::with_uniform_rows(&material, true)
     } else {
         Shared::of(&material)
     };
@@ -747,6 +765,8 @@ pub struct Packet {
     rejected: [u64; CHUNK / 64],
     /// Bit `k % 64` of word `k / 64`: row `k`'s sample is of the specular lobe.
     specular_lobe: [u64; CHUNK / 64],
+    /// Bit `k % 64` of word `k / 64`: row `k`'s sample is of the multiscatter lobe.
+    multiscatter_lobe: [u64; CHUNK / 64],
 }
 
 impl Packet {
@@ -771,6 +791,7 @@ impl Packet {
             pdf: column,
             rejected: [0; CHUNK / 64],
             specular_lobe: [0; CHUNK / 64],
+            multiscatter_lobe: [0; CHUNK / 64],
         }
     }
 
@@ -829,6 +850,8 @@ impl Packet {
                 pdf: self.pdf[k],
                 lobe: if bit(&self.specular_lobe, k) {
                     Lobe::Specular
+                } else if bit(&self.multiscatter_lobe, k) {
+                    Lobe::Multiscatter
                 } else {
                     Lobe::Diffuse
                 },
@@ -924,9 +947,18 @@ fn parameters<R: Memory>(streamed: bool, columns: &[Column; 3], start: usize, ow
 }
 
 /// The loop of a packet kernel, inlined into each compilation: evaluates (`S` false) or
-/// samples (`S` true) every row, with tangents when `T`.
+/// samples (`S` true) every row, with tangents when `T`, with the material's energy
+/// compensation when `M` (as in `eval_reflection`).
 #[inline(always)]
-fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool, const S: bool>(
+fn run_packet<
+    R: Memory,
+    const D: u32,
+    const G: u32,
+    const F: u32,
+    const T: bool,
+    const S: bool,
+    const M: bool,
+>(
     material: &Material,
     packet: &mut Packet,
 ) {
@@ -940,11 +972,18 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
         },
         ..*material
     };
-    let shared = &Shared::of(&material);
+    // The anisotropic lobes of the kernels with tangents are looked up per lane; the kernels
+    // without compensation keep `Shared::of` inlined, as `run` does.
+    let shared = &if M && !T {
+        Shared::with_uniform_rows(&material, !packet.streamed.roughness)
+    } else {
+        Shared::of(&material)
+    };
     let two_sided = material.two_sided();
     packet.pad(R::LANES, &material);
     packet.rejected = [0; CHUNK / 64];
     packet.specular_lobe = [0; CHUNK / 64];
+    packet.multiscatter_lobe = [0; CHUNK / 64];
     let (roughness2, zero) = (R::splat(material.roughness2), R::splat(0.0));
     let none = V3::splat(zero);
     let (streamed, own) = (packet.streamed, &material);
@@ -993,7 +1032,7 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
                 .t
                 .map(|t| V3::select(accepted, t, V3::new(R::splat(1.0), zero, zero)));
             let u = V3::select(accepted, rows.l, V3::splat(R::splat(0.5)));
-            let s = sample_lanes::<R, false>(&material, &params, shared, n, t, v, u);
+            let s = sample_lanes::<R, M>(&material, &params, shared, n, t, v, u);
             store_columns(&mut packet.sampled, start, s.l);
             R::select(accepted, s.pdf, zero).store(&mut packet.pdf[start..]);
             set_bits(
@@ -1001,23 +1040,22 @@ fn run_packet<R: Memory, const D: u32, const G: u32, const F: u32, const T: bool
                 start,
                 R::bits(s.specular & accepted),
             );
+            set_bits(
+                &mut packet.multiscatter_lobe,
+                start,
+                R::bits(s.multiscatter & accepted),
+            );
             s.weight
         } else {
             match rows.t {
                 Some(t) => {
                     let (geometry, azimuths) =
                         Geometry::with_tangent_lanes(rows.n, t, rows.l, rows.v, two_sided);
-                    reflection_value::<R, false>(
-                        &material,
-                        &params,
-                        &geometry,
-                        Some(&azimuths),
-                        shared,
-                    )
+                    reflection_value::<R, M>(&material, &params, &geometry, Some(&azimuths), shared)
                 }
                 None => {
                     let geometry = Geometry::from_lanes(rows.n, rows.l, rows.v, two_sided);
-                    reflection_value::<R, false>(&material, &params, &geometry, None, shared)
+                    reflection_value::<R, M>(&material, &params, &geometry, None, shared)
                 }
             }
         };
@@ -1066,9 +1104,11 @@ fn certain_signs<R: Lanes>(a: V3<R>, b: V3<R>) -> (R::Mask, R::Mask) {
 
 /// The mask of the first `lanes` bits (`lanes` in `1..=32`).
 #[inline(always)]
-fn lane_bits(lanes: usize) -> u32 {
+const fn lane_bits(lanes: usize) -> u32 {
     ((1u64 << lanes) - 1) as u32
 }
+// The masks of every width a path uses, 32 (two AVX-512 vectors) included.
+const _: () = assert!(lane_bits(1) == 1 && lane_bits(16) == 0xffff && lane_bits(32) == u32::MAX);
 
 /// The floating-point environment the kernels run in: the processor's default (round to
 /// nearest, exceptions masked, subnormals neither flushed nor treated as zero). Set for the life
@@ -1133,18 +1173,5 @@ fn const_enum<T>(value: Option<T>) -> T {
     match value {
         Some(v) => v,
         None => unreachable!("select passes only known enumeration values"),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::lane_bits;
-
-    /// The lane masks of every width a path uses, 32 (two AVX-512 vectors) included.
-    #[test]
-    fn lane_bits_of_every_width() {
-        assert_eq!(lane_bits(1), 1);
-        assert_eq!(lane_bits(16), 0xffff);
-        assert_eq!(lane_bits(32), u32::MAX);
     }
 }

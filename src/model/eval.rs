@@ -19,8 +19,7 @@ use super::fresnel::is_grey;
 use super::geometry::{Azimuths, Geometry};
 use super::material::{Form, Masking, Material, Multiscatter};
 use super::multiscatter::{
-    AlbedoRow, Tables, UniformRow, fresnel_average, fresnel_of_bounces, lobe_shape, loss,
-    scale_less_one,
+    AlbedoRow, Tables, UniformRow, fresnel_average, fresnel_of_bounces, lobe_shape, scale_less_one,
 };
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
@@ -164,17 +163,17 @@ impl Shared {
         }
     }
 
-    /// [`Shared::of`] for a batch in which every lane has the material's roughnesses: the
-    /// isotropic albedo of the lobes that a compensating material uses, interpolated along the
-    /// roughness once. Not for the per-call functions, which would compute a row of the table
-    /// to read two of its nodes.
+    /// [`Shared::of`] for a batch in which every lane has the material's roughness
+    /// (`uniform_roughness`; the second lobe's always is): the isotropic albedo of the lobes
+    /// that a compensating material uses, interpolated along the roughness once. Not for the
+    /// per-call functions, which would compute a row of the table to read two of its nodes.
     #[must_use]
-    pub fn with_uniform_rows(material: &Material) -> Self {
+    pub fn with_uniform_rows(material: &Material, uniform_roughness: bool) -> Self {
         let mut shared = Self::of(material);
         if material.multiscatter != Multiscatter::None {
             let tables = shared.tables;
             shared.uniform = [
-                Some(tables.uniform_row(material.roughness)),
+                uniform_roughness.then(|| tables.uniform_row(material.roughness)),
                 (material.weight2 != 0.0).then(|| tables.uniform_row(material.roughness2)),
             ];
         }
@@ -385,7 +384,7 @@ pub(crate) fn lobe_albedos<R: Lanes>(
         let row = albedo_row(shared, j, (m_x, m_y), cos2_phi_o.is_some());
         let w = lobe_weight(material, j);
         // One lookup serves both.
-        let loss = loss(&row, cos_theta_o, cos2_phi_o.unwrap_or(R::splat(1.0)));
+        let loss = row.loss(cos_theta_o, cos2_phi_o.unwrap_or(R::splat(1.0)));
         single = single + (R::splat(1.0) - loss) * w;
         let f_ms = fresnel_of_bounces(shared.fresnel_average, row.loss_avg);
         multiple = multiple + f_ms.scale(loss * w);

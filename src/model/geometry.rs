@@ -397,7 +397,7 @@ fn cosine<W: WideLanes>(a: V3<W>, r_a: W, b: V3<W>, r_b: W) -> W {
 /// two-sided flip). The sampler's frame.
 #[inline(always)]
 #[must_use]
-pub(crate) fn unit_normal_and_view<R: Lanes>(n: V3<R>, v: V3<R>) -> (V3<R>, V3<R>, R) {
+pub fn unit_normal_and_view<R: Lanes>(n: V3<R>, v: V3<R>) -> (V3<R>, V3<R>, R) {
     let (n, v) = (widen(n), widen(v));
     let (r_n, r_v) = (
         length_squared(n).recip_sqrt(),
@@ -456,33 +456,4 @@ fn sin2_wide<W: WideLanes>(cos_theta: W) -> W {
 #[inline(always)]
 fn sin2<W: WideLanes>(cos_theta: W) -> W::Narrow {
     sin2_wide(cos_theta).narrow()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{Geometry, unit_normal_and_view};
-    use glam::Vec3;
-
-    /// The sampler's cosine is the geometry's `n·v`, bit for bit, at any lengths and angles.
-    #[test]
-    fn the_samplers_cosine_is_the_geometrys() {
-        let mut x = 0x9E37_79B9u32;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            (x as f32 / u32::MAX as f32) * 2.0 - 1.0
-        };
-        for i in 0..10_000 {
-            let scale = 2f32.powi(i % 200 - 100);
-            let n = Vec3::new(next(), next(), next()) * scale;
-            let v = Vec3::new(next(), next(), next() * 1e-6);
-            if n == Vec3::ZERO || v == Vec3::ZERO {
-                continue;
-            }
-            let g = Geometry::from_directions(n, v, v, false);
-            let (_, _, cos_theta) = unit_normal_and_view::<f32>(n.into(), v.into());
-            assert_eq!(cos_theta.to_bits(), g.cos_theta_o.to_bits(), "{n} {v}");
-        }
-    }
 }

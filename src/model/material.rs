@@ -196,10 +196,13 @@ impl Material {
     }
 
     /// The field-by-field checks behind [`Material::validate`], which name the first field out
-    /// of range.
+    /// of range: the same verdict as `validate`, without its fast path.
+    ///
+    /// # Errors
+    /// The first field out of range, in field order.
     #[cold]
     #[inline(never)]
-    fn check_fields(&self) -> Result<(), MaterialError> {
+    pub fn check_fields(&self) -> Result<(), MaterialError> {
         check_scalar("roughness", self.roughness, |x| x > 0.0, "must be > 0")?;
         if self.weight2 > 0.0 {
             check_scalar(
@@ -379,85 +382,5 @@ fn check_channel(
             value,
             requirement,
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Material;
-    use glam::Vec3;
-
-    /// The fast path agrees with the field-by-field checks on every special value in every
-    /// field, one field at a time and in pairs with `weight2`.
-    #[test]
-    fn the_fast_range_check_agrees_with_the_field_checks() {
-        const VALUES: [f32; 12] = [
-            f32::NAN,
-            f32::NEG_INFINITY,
-            -1.0,
-            -0.0,
-            0.0,
-            1e-40,
-            0.5,
-            1.0,
-            1.5,
-            f32::MAX,
-            f32::INFINITY,
-            -1e-40,
-        ];
-        let setters: [fn(&mut Material, f32); 18] = [
-            |m, x| {
-                if x > 1.0 {
-                    m.multiscatter = super::Multiscatter::Scale;
-                }
-            },
-            |m, x| {
-                if x > 1.0 {
-                    m.multiscatter = super::Multiscatter::Lobe;
-                }
-            },
-            |m, x| {
-                m.multiscatter = super::Multiscatter::Scale;
-                if x > 1.0 {
-                    m.form = super::Form::Lecture;
-                }
-            },
-            |m, x| {
-                m.multiscatter = super::Multiscatter::Scale;
-                m.distribution = super::Distribution::BlinnPhong;
-                m.roughness = x;
-            },
-            |m, x| m.roughness_y = x,
-            |m, x| {
-                m.distribution = super::Distribution::BlinnPhong;
-                m.roughness_y = x;
-            },
-            |m, x| m.roughness = x,
-            |m, x| m.roughness2 = x,
-            |m, x| m.weight2 = x,
-            |m, x| m.diffuse.y = x,
-            |m, x| m.specular.z = x,
-            |m, x| m.eta.x = x,
-            |m, x| m.k.y = x,
-            |m, x| m.diffuse = Vec3::splat(x),
-            |m, x| m.specular.x = x,
-            |m, x| m.eta.z = x,
-            |m, x| m.k.x = x,
-            |m, x| m.k.z = x,
-        ];
-        let mut checked = 0;
-        for set in setters {
-            for weight2 in [0.0, 0.5, 1.0, -0.5, 1.5, f32::NAN] {
-                for x in VALUES {
-                    let mut m = Material::DEFAULT;
-                    m.weight2 = weight2;
-                    set(&mut m, x);
-                    let detailed = m.check_fields().is_ok();
-                    assert_eq!(m.is_in_range(), detailed, "{m:?}");
-                    checked += usize::from(!detailed);
-                }
-            }
-        }
-        assert!(checked > 300, "only {checked} invalid materials");
     }
 }

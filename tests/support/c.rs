@@ -16,18 +16,15 @@ pub fn include_dir() -> PathBuf {
     manifest_dir().join("include")
 }
 
-/// The folder holding `libcook_torrance.{a,so}` of this build (`target/<profile>`): the
-/// test executable lives in its `deps/`.
+/// The folder holding `libcook_torrance.{a,so}` of this build: `target/<profile>/deps`, beside
+/// the test executable, where `cargo test` builds every crate type of the library it links the
+/// Rust tests against. The C programs link that very build.
 pub fn lib_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>")
-        .to_path_buf();
+    let dir = exe.parent().expect("target/<profile>/deps").to_path_buf();
     assert!(
         dir.join("libcook_torrance.a").exists() && dir.join("libcook_torrance.so").exists(),
-        "libcook_torrance.a/.so not found in {}: run `cargo build` first (make test does)",
+        "libcook_torrance.a/.so not found in {}, where cargo test builds them",
         dir.display()
     );
     dir

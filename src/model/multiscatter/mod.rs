@@ -38,9 +38,9 @@
 //!
 //! Both are interpolated as losses `1 − E`, which are exact in `f32` at each node where
 //! `E ≥ ½`: a smooth lobe's small loss keeps its relative precision, and the paths (fused
-//! multiply–adds or not) agree to a few units of it. A batch of one material combines the
-//! cubic along the roughness once per lobe ([`UniformRow`]) and reads two nodes per lookup
-//! instead of eight.
+//! multiply–adds or not) agree to a few units of it. A batch whose elements share a roughness
+//! combines the cubic along the roughness once per lobe ([`UniformRow`]) and reads two nodes
+//! per lookup instead of eight.
 
 pub mod quadrature;
 mod anisotropic_tables;
@@ -258,8 +258,8 @@ impl Tables {
     }
 }
 
-/// One lobe's isotropic albedo at a roughness that every lane shares (a batch of one
-/// material): the cubic along the roughness already combined at every
+/// One lobe's isotropic albedo at a roughness that every lane shares (a batch of one material
+/// whose roughness is not streamed): the cubic along the roughness already combined at every
 /// node of `μ`, so that [`AlbedoRow::loss`] interpolates two nodes of it where it would read
 /// eight of the table. The same function of `μ`, rounded once more.
 #[derive(Clone, Copy, Debug)]
@@ -614,13 +614,6 @@ pub fn scale_less_one<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_o: R, cos2_phi
     loss / (R::splat(1.0) - loss)
 }
 
-/// `1 − E(μ, φ)` of a lobe at `row`: what it loses in that direction, never negative.
-#[inline(always)]
-#[must_use]
-pub fn loss<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta: R, cos2_phi: R) -> R {
-    row.loss(cos_theta, cos2_phi)
-}
-
 /// Kulla & Conty's `(1 − E(ω_i))(1 − E(ω_o)) / (π (1 − E_avg))` of a lobe at `row` (the lobe
 /// without `F_ms`), each direction given by `μ` and `cos²φ` as [`AlbedoRow::e`].
 #[inline(always)]
@@ -631,6 +624,6 @@ pub fn lobe_shape<R: Lanes>(
     [cos_theta_o, cos2_phi_o]: [R; 2],
 ) -> R {
     let average_loss = row.loss_avg.max(R::splat(MIN_ALBEDO));
-    loss(row, cos_theta_i, cos2_phi_i) * loss(row, cos_theta_o, cos2_phi_o)
+    row.loss(cos_theta_i, cos2_phi_i) * row.loss(cos_theta_o, cos2_phi_o)
         / (average_loss * std::f32::consts::PI)
 }
