@@ -14,8 +14,9 @@ use cook_torrance::model::multiscatter::quadrature::{
 };
 use cook_torrance::model::multiscatter::{
     ANISOTROPIC_COS_NODES, ANISOTROPIC_ROUGHNESS_NODES, ASPECT_NODES, AZIMUTH_NODES, AlbedoTable,
-    COS_NODES, ROUGHNESS_NODES, Tables, anisotropic_index, anisotropic_node, cos_theta_of_node,
-    roughness_of_node,
+    COS_NODES, DENSE_ROWS, ROUGHNESS_NODES, ROWS_PER_OCTAVE, TABLE_MAX_ROUGHNESS,
+    TABLE_MIN_ROUGHNESS, Tables, anisotropic_index, anisotropic_node, cos_theta_of_node,
+    dense_row_roughness, roughness_of_node,
 };
 use cook_torrance::model::{
     self, Distribution, Fresnel, Masking, Material, Multiscatter, eval_terms,
@@ -229,12 +230,96 @@ fn the_tables_are_the_quadrature_of_eval() {
     }
 }
 
+/// Catmull–Rom's cubic through `values` (uniform nodes, the ends repeated) at coordinate `x`.
+fn catmull_rom(values: &[f64], x: f64) -> f64 {
+    let last = values.len() - 1;
+    let first = (x.floor() as usize).min(last - 1);
+    let t = x - first as f64;
+    let at = |k: isize| values[(first as isize + k).clamp(0, last as isize) as usize];
+    let (p0, p1, p2, p3) = (at(-1), at(0), at(1), at(2));
+    // The Hermite form: tangents (p2 − p0)/2 and (p3 − p1)/2.
+    let (m1, m2) = ((p2 - p0) / 2.0, (p3 - p1) / 2.0);
+    let (t2, t3) = (t * t, t * t * t);
+    (2.0 * t3 - 3.0 * t2 + 1.0) * p1
+        + (t3 - 2.0 * t2 + t) * m1
+        + (-2.0 * t3 + 3.0 * t2) * p2
+        + (t3 - t2) * m2
+}
+
+/// The rows that lookups read are the committed table's cubic in `ln m` at their roughnesses
+/// (computed again here, in the Hermite form), the ends of the table's range held; their
+/// roughnesses are `2^e (1 + r/32)`, exact in `f32`; and a lookup at a row's roughness reads
+/// that row.
+#[test]
+fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
+    let (lo, hi) = (
+        f64::from(TABLE_MIN_ROUGHNESS),
+        f64::from(TABLE_MAX_ROUGHNESS),
+    );
+    for (distribution, masking, name) in KINDS {
+        let tables = Tables::of(distribution, masking);
+        let (table, rows) = (tables.isotropic, tables.rows);
+        let mut worst = 0.0f64;
+        for j in 0..DENSE_ROWS {
+            let m = dense_row_roughness(j);
+            assert_eq!(f64::from(m as f32), m, "row {j}");
+            let octave = (j / ROWS_PER_OCTAVE) as i32 - 7;
+            let mantissa = 1.0 + (j % ROWS_PER_OCTAVE) as f64 / ROWS_PER_OCTAVE as f64;
+            assert_eq!(m, mantissa * 2f64.powi(octave), "row {j}");
+            let x = (m.clamp(lo, hi) / lo).ln() / (hi / lo).ln() * (ROUGHNESS_NODES - 1) as f64;
+            for i in 0..=COS_NODES {
+                let column: Vec<f64> = (0..ROUGHNESS_NODES)
+                    .map(|r| {
+                        1.0 - f64::from(if i < COS_NODES {
+                            table.e[r * COS_NODES + i]
+                        } else {
+                            table.e_avg[r]
+                        })
+                    })
+                    .collect();
+                let want = catmull_rom(&column, x);
+                let got = f64::from(if i < COS_NODES {
+                    rows.loss[j * COS_NODES + i]
+                } else {
+                    rows.loss_avg[j]
+                });
+                worst = worst.max((got - want).abs() / want.abs().max(1e-6));
+            }
+            // The lookup's coordinate lands on the row (inside the table's range).
+            if (lo..=hi).contains(&m) {
+                let at = tables.at::<f32>(m as f32, None);
+                let want = rows.loss_avg[j];
+                assert!((at.loss_avg - want).abs() <= 1e-6 * want, "{name} row {j}");
+                let row = &rows.loss[j * COS_NODES..][..COS_NODES];
+                for i in 0..COS_NODES {
+                    let mu = cos_theta_of_node(i) as f32;
+                    // (A lookup keeps E in [1e-4, 1].)
+                    let want = row[i].clamp(0.0, 1.0 - 1e-4);
+                    let got = at.loss(mu, 1.0);
+                    // The coordinate `63 √μ` is rounded to f32, up to 4e-6 of a cell off the
+                    // node, towards a neighbour.
+                    let step = (row[i.saturating_sub(1)] - row[i])
+                        .abs()
+                        .max((row[(i + 1).min(COS_NODES - 1)] - row[i]).abs());
+                    assert!(
+                        (got - want).abs() <= 1e-6 * want + 4e-6 * step,
+                        "{name} ({i}, {j}): {got} against {want}"
+                    );
+                }
+            }
+        }
+        eprintln!("{name}: dense rows within {worst:.1e} (relative) of the cubic");
+        // The rounding to f32 of numbers in [0, 1], and of the sums of the cubic.
+        assert!(worst < 1e-6, "{name}: {worst:e}");
+    }
+}
+
 /// The interpolation error of the tables, measured at the centres of cells of the furnace's
 /// range against the quadrature itself, and reported.
 #[test]
 fn the_tables_interpolate_within_their_measured_error() {
     for (distribution, masking, name) in KINDS {
-        let table = AlbedoTable::of(distribution, masking);
+        let tables = Tables::of(distribution, masking);
         let mut worst = (0.0f64, 0.0, 0.0);
         for j in (0..ROUGHNESS_NODES - 1).step_by(3) {
             let m = (f64::from(roughness_of_node(j)) * f64::from(roughness_of_node(j + 1))).sqrt();
@@ -251,7 +336,7 @@ fn the_tables_interpolate_within_their_measured_error() {
                     model::eval(&white_lobe(distribution, masking, m as f32), Vec3::Z, l, v)
                 })
                 .x;
-                let looked_up = f64::from(table.e(mu as f32, m as f32));
+                let looked_up = f64::from(tables.e(mu as f32, m as f32));
                 let error = relative_error(looked_up, exact, 1e-3);
                 if error > worst.0 {
                     worst = (error, mu, m);
@@ -262,12 +347,13 @@ fn the_tables_interpolate_within_their_measured_error() {
             "{name}: worst interpolation error {:.2e} at μ {:.3}, m {:.3}",
             worst.0, worst.1, worst.2
         );
-        // Measured: 2.7e-4 at most (cubic in ln m; linear gave 1.3e-3).
+        // Measured: 2.7e-4 at most (cubic in ln m; linear gave 1.3e-3). With the rows resampled
+        // at 32 per octave and linear between them: see the README.
         assert!(worst.0 < 5e-4, "{name}: {worst:?}");
     }
 }
 
-/// The batches' row of a roughness every element shares (`uniform_row`, the cubic along the
+/// The batches' row of a roughness every element shares (`uniform_row`, its two rows along the
 /// roughness combined once) is the table at that roughness, rounding aside, inside and outside
 /// the table's range of roughness, at every cosine from grazing to normal.
 #[test]
@@ -412,7 +498,7 @@ fn compensated_anisotropic_lobes_pass_the_white_furnace() {
                         if mode == Multiscatter::Scale {
                             // SCALE with F = 1 looked up at √(m_x m_y): E/E_iso.
                             let e_single = furnace_albedo_tangent(&single, wo).x;
-                            let e_mean = tables.isotropic.e(mu as f32, (m_x * m_y).sqrt());
+                            let e_mean = tables.e(mu as f32, (m_x * m_y).sqrt());
                             let mean = e_single / f64::from(e_mean);
                             (mean_lo, mean_hi) = (mean_lo.min(mean), mean_hi.max(mean));
                         }

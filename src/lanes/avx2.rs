@@ -245,6 +245,35 @@ impl Lanes for F32x8 {
             _mm256_cvttps_epi32(x.0)
         )))
     }
+    #[inline(always)]
+    fn gather_pair(table: &[f32], x: Self) -> (Self, Self) {
+        assert!(table.len() >= 2 && table.len() <= 1 << 24);
+        let x = x.clamp(0.0, (table.len() - 2) as f32);
+        // SAFETY: every index is a whole number in [0, table.len() − 2] (max gives 0 for NaN),
+        // exact in f32 below 2²⁴, so each lane's 8 bytes are two elements of `table` (a gather
+        // needs no alignment).
+        avx!({
+            let index = _mm256_cvttps_epi32(x.0);
+            let base = table.as_ptr().cast::<i64>();
+            // Lanes 0–3 and 4–7: (a0 b0 a1 b1 | a2 b2 a3 b3) and (a4 b4 a5 b5 | a6 b6 a7 b7).
+            let low = _mm256_castsi256_ps(_mm256_i32gather_epi64::<4>(
+                base,
+                _mm256_castsi256_si128(index),
+            ));
+            let high = _mm256_castsi256_ps(_mm256_i32gather_epi64::<4>(
+                base,
+                _mm256_extracti128_si256::<1>(index),
+            ));
+            // (a0 a1 a4 a5 | a2 a3 a6 a7), then its 64-bit quarters in the order 0, 2, 1, 3.
+            // (No closure: it may compile to a call, out of the kernel's instruction set.)
+            let a = _mm256_castps_pd(_mm256_shuffle_ps::<0b10_00_10_00>(low, high));
+            let b = _mm256_castps_pd(_mm256_shuffle_ps::<0b11_01_11_01>(low, high));
+            (
+                F32x8(_mm256_castpd_ps(_mm256_permute4x64_pd::<0b11_01_10_00>(a))),
+                F32x8(_mm256_castpd_ps(_mm256_permute4x64_pd::<0b11_01_10_00>(b))),
+            )
+        })
+    }
 }
 
 impl WideLanes for F64x8 {

@@ -95,6 +95,20 @@ pub trait Lanes:
     #[must_use]
     fn gather(table: &[f32], x: Self) -> Self;
 
+    /// `(table[x_k], table[x_k + 1])` per lane, for whole numbers `x_k`: two neighbours, each
+    /// index first limited to `[0, table.len() − 2]`, NaN to 0. Two gathers unless a lane type
+    /// loads each pair at once.
+    ///
+    /// # Panics
+    /// If `table` has fewer than two elements or more than 2²⁴.
+    #[inline(always)]
+    #[must_use]
+    fn gather_pair(table: &[f32], x: Self) -> (Self, Self) {
+        assert!(table.len() >= 2);
+        let x = x.clamp(0.0, (table.len() - 2) as f32);
+        (Self::gather(table, x), Self::gather(table, x + 1.0))
+    }
+
     /// `1/x`.
     #[inline(always)]
     #[must_use]

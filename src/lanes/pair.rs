@@ -144,6 +144,11 @@ impl<R: Lanes> Lanes for Pair<R> {
         Pair(R::gather(table, x.0), R::gather(table, x.1))
     }
     #[inline(always)]
+    fn gather_pair(table: &[f32], x: Self) -> (Self, Self) {
+        let ((a0, b0), (a1, b1)) = (R::gather_pair(table, x.0), R::gather_pair(table, x.1));
+        (Pair(a0, a1), Pair(b0, b1))
+    }
+    #[inline(always)]
     fn frexp(self) -> (Self, Self) {
         let ((e0, s0), (e1, s1)) = (self.0.frexp(), self.1.frexp());
         (Pair(e0, e1), Pair(s0, s1))

@@ -19,9 +19,12 @@
 //!
 //! - **Isotropic**: [`COS_NODES`] × [`ROUGHNESS_NODES`] nodes, `μ_i = (i/63)²` (dense at
 //!   grazing angles, where `E` changes fastest) and `m_j` geometric from
-//!   [`TABLE_MIN_ROUGHNESS`] to [`TABLE_MAX_ROUGHNESS`], interpolated linearly in `√μ` and by
-//!   Catmull–Rom's cubic in `ln m` (linear in `ln m` left errors of 1.3e-3; with the cubic the
-//!   largest, 2.7e-4, is along `μ` at grazing views); a roughness outside is looked up at the
+//!   [`TABLE_MIN_ROUGHNESS`] to [`TABLE_MAX_ROUGHNESS`]. Along the roughness they are resampled
+//!   once, at compile time in `f64`, by Catmull–Rom's cubic in `ln m` ([`RoughnessRows`]: linear
+//!   in `ln m` between the committed rows left errors of 1.3e-3), at [`ROWS_PER_OCTAVE`] rows
+//!   per octave, `m = 2^e (1 + r/32)`: a lookup finds its two rows from the exponent and the
+//!   mantissa of `m`, without a logarithm, and interpolates linearly between them and in `√μ`
+//!   (four nodes, two pairs of neighbours). A roughness outside the range is looked up at the
 //!   nearest end.
 //! - **Anisotropic**: the albedo of a lobe of roughness `m_x` along the tangent and `m_y` along
 //!   the bitangent depends on the view's azimuth `φ` and on the aspect `m_x/m_y` as well. The
@@ -39,8 +42,8 @@
 //! Both are interpolated as losses `1 − E`, which are exact in `f32` at each node where
 //! `E ≥ ½`: a smooth lobe's small loss keeps its relative precision, and the paths (fused
 //! multiply–adds or not) agree to a few units of it. A batch whose elements share a roughness
-//! combines the cubic along the roughness once per lobe ([`UniformRow`]) and reads two nodes
-//! per lookup instead of eight.
+//! interpolates between the two rows once per lobe ([`UniformRow`]) and reads two nodes per
+//! lookup instead of four.
 
 pub mod quadrature;
 mod anisotropic_tables;
@@ -75,6 +78,22 @@ pub const MAX_ASPECT: f32 = 4.0;
 /// The length of [`AnisotropicTable::delta`].
 pub const ANISOTROPIC_CELLS: usize =
     ANISOTROPIC_COS_NODES * AZIMUTH_NODES * ASPECT_NODES * ANISOTROPIC_ROUGHNESS_NODES;
+/// The rows of [`RoughnessRows`] per octave of roughness.
+pub const ROWS_PER_OCTAVE: usize = 32;
+/// `log2` of the roughness of [`RoughnessRows`]' first row, `2^-7` (the octave that holds
+/// [`TABLE_MIN_ROUGHNESS`]).
+const FIRST_OCTAVE: i32 = -7;
+/// The octaves of [`RoughnessRows`], up to [`TABLE_MAX_ROUGHNESS`] = `2^2`.
+const OCTAVES: usize = 9;
+/// The rows of [`RoughnessRows`]: [`ROWS_PER_OCTAVE`] per octave and the last, at
+/// [`TABLE_MAX_ROUGHNESS`].
+pub const DENSE_ROWS: usize = OCTAVES * ROWS_PER_OCTAVE + 1;
+const _: () = assert!(
+    TABLE_MAX_ROUGHNESS == 4.0
+        && FIRST_OCTAVE + OCTAVES as i32 == 2
+        && TABLE_MIN_ROUGHNESS >= 1.0 / 128.0
+        && TABLE_MIN_ROUGHNESS < 1.0 / 64.0
+);
 /// `E` and `1 − E_avg` are floored here: at `μ = 0` the lobe reflects nothing (`E = 0`) and a
 /// smooth lobe loses nothing (`E_avg = 1`), and the formulas divide by both.
 const MIN_ALBEDO: f32 = 1e-4;
@@ -89,6 +108,23 @@ pub fn cos_theta_of_node(i: usize) -> f64 {
 #[must_use]
 pub fn roughness_of_node(j: usize) -> f32 {
     geometric_node(j, ROUGHNESS_NODES)
+}
+
+/// The roughness of row `j` of [`RoughnessRows`]: `2^e (1 + r/ROWS_PER_OCTAVE)` with
+/// `e = −7 + ⌊j/ROWS_PER_OCTAVE⌋` and `r = j mod ROWS_PER_OCTAVE` (exact in `f32`).
+#[must_use]
+pub const fn dense_row_roughness(j: usize) -> f64 {
+    let mut m = 1.0 + (j % ROWS_PER_OCTAVE) as f64 / ROWS_PER_OCTAVE as f64;
+    let mut octave = FIRST_OCTAVE + (j / ROWS_PER_OCTAVE) as i32;
+    while octave < 0 {
+        m /= 2.0;
+        octave += 1;
+    }
+    while octave > 0 {
+        m *= 2.0;
+        octave -= 1;
+    }
+    m
 }
 
 /// The nodes of the anisotropic table: `(μ_i, m_j, a_k, cos²φ_c)` of cell `(i, j, k, c)`,
@@ -163,11 +199,142 @@ pub struct AnisotropicTable {
     pub delta_avg: [f32; ANISOTROPIC_ROUGHNESS_NODES * ASPECT_NODES],
 }
 
-/// Both tables of one distribution and masking.
+/// The isotropic albedo of one distribution and masking resampled along the roughness at
+/// [`ROWS_PER_OCTAVE`] rows per octave ([`dense_row_roughness`]), as losses `1 − E`: what a
+/// lookup reads. Computed from the committed [`AlbedoTable`] at compile time, in `f64`, by
+/// Catmull–Rom's cubic in `ln m` (the ends of the table repeated; a row outside the table's
+/// range of roughness is its nearest end).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoughnessRows {
+    /// `1 − E(μ_i, m_j)` at `j · COS_NODES + i`.
+    pub loss: [f32; DENSE_ROWS * COS_NODES],
+    /// `1 − E_avg(m_j)`.
+    pub loss_avg: [f32; DENSE_ROWS],
+}
+
+impl RoughnessRows {
+    /// The rows of `table` (a `const fn`: the statics below are computed by the compiler).
+    #[must_use]
+    pub const fn resample(table: &AlbedoTable) -> Self {
+        let mut rows = Self {
+            loss: [0.0; DENSE_ROWS * COS_NODES],
+            loss_avg: [0.0; DENSE_ROWS],
+        };
+        let (lo, hi) = (TABLE_MIN_ROUGHNESS as f64, TABLE_MAX_ROUGHNESS as f64);
+        let last = (ROUGHNESS_NODES - 1) as f64;
+        let mut j = 0;
+        while j < DENSE_ROWS {
+            let m = dense_row_roughness(j);
+            // The committed grid's coordinate, at its nearest end outside it.
+            let x = const_ln(m.clamp(lo, hi) / lo) * (last / const_ln(hi / lo));
+            let x = x.clamp(0.0, last);
+            let mut first = x as usize;
+            if first > ROUGHNESS_NODES - 2 {
+                first = ROUGHNESS_NODES - 2;
+            }
+            let t = x - first as f64;
+            let (t2, t3) = (t * t, t * t * t);
+            let weights = [
+                (2.0 * t2 - t3 - t) * 0.5,
+                (3.0 * t3 - 5.0 * t2 + 2.0) * 0.5,
+                (4.0 * t2 - 3.0 * t3 + t) * 0.5,
+                (t3 - t2) * 0.5,
+            ];
+            let around = [
+                first.saturating_sub(1),
+                first,
+                first + 1,
+                if first + 2 > ROUGHNESS_NODES - 1 {
+                    ROUGHNESS_NODES - 1
+                } else {
+                    first + 2
+                },
+            ];
+            let mut i = 0;
+            while i <= COS_NODES {
+                // Node COS_NODES stands for E_avg.
+                let mut loss = 0.0;
+                let mut k = 0;
+                while k < 4 {
+                    let e = if i < COS_NODES {
+                        table.e[around[k] * COS_NODES + i]
+                    } else {
+                        table.e_avg[around[k]]
+                    };
+                    loss += (1.0 - e as f64) * weights[k];
+                    k += 1;
+                }
+                if i < COS_NODES {
+                    rows.loss[j * COS_NODES + i] = loss as f32;
+                } else {
+                    rows.loss_avg[j] = loss as f32;
+                }
+                i += 1;
+            }
+            j += 1;
+        }
+        rows
+    }
+
+    /// The rows at the roughness `m` of each lane: the two around it, found from the exponent
+    /// and mantissa of `m` limited to the table's range (no logarithm), and `1 − E_avg(m)`.
+    #[inline(always)]
+    #[must_use]
+    pub fn at<R: Lanes>(&self, m: R) -> AlbedoRow<'_, R> {
+        let (exponent, mantissa) = m.clamp(TABLE_MIN_ROUGHNESS, TABLE_MAX_ROUGHNESS).frexp();
+        let per_octave = ROWS_PER_OCTAVE as f32;
+        let y = (exponent - FIRST_OCTAVE as f32) * per_octave + (mantissa - 1.0) * per_octave;
+        let (j, t) = cell(y, DENSE_ROWS);
+        AlbedoRow {
+            table: &self.loss,
+            between: Some(Between {
+                first: j * COS_NODES as f32,
+                t,
+            }),
+            loss_avg: pair(&self.loss_avg, j, t),
+            anisotropy: None,
+        }
+    }
+}
+
+/// `ln x` for `x > 0` in `f64`, at compile time: `x = 2^e s` with `s` in `[√½, √2)`, and
+/// `ln s = 2 atanh((s − 1)/(s + 1))` by its series (`|z| < 0.18`: 20 terms are exact to the
+/// last bit).
+const fn const_ln(x: f64) -> f64 {
+    let (mut s, mut e) = (x, 0.0);
+    while s >= std::f64::consts::SQRT_2 {
+        s /= 2.0;
+        e += 1.0;
+    }
+    while s < std::f64::consts::FRAC_1_SQRT_2 {
+        s *= 2.0;
+        e -= 1.0;
+    }
+    let z = (s - 1.0) / (s + 1.0);
+    let (mut power, mut sum, mut n) = (z, 0.0, 1.0);
+    while n < 40.0 {
+        sum += power / n;
+        power *= z * z;
+        n += 2.0;
+    }
+    2.0 * sum + e * std::f64::consts::LN_2
+}
+
+/// [`RoughnessRows`] of each table, in the order of [`Tables::of`].
+static ROWS: [RoughnessRows; 4] = [
+    RoughnessRows::resample(&tables::BECKMANN_V_CAVITY),
+    RoughnessRows::resample(&tables::BECKMANN_SMITH),
+    RoughnessRows::resample(&tables::GGX_V_CAVITY),
+    RoughnessRows::resample(&tables::GGX_SMITH),
+];
+
+/// The tables of one distribution and masking.
 #[derive(Clone, Copy, Debug)]
 pub struct Tables {
-    /// The isotropic albedo.
+    /// The isotropic albedo, as committed.
     pub isotropic: &'static AlbedoTable,
+    /// The isotropic albedo resampled along the roughness: what lookups read.
+    pub rows: &'static RoughnessRows,
     /// What anisotropy changes.
     pub anisotropic: &'static AnisotropicTable,
 }
@@ -190,6 +357,7 @@ impl Tables {
                 &tables::GGX_V_CAVITY,
                 &tables::GGX_SMITH,
             ][kind],
+            rows: &ROWS[kind],
             anisotropic: [
                 &anisotropic_tables::BECKMANN_V_CAVITY,
                 &anisotropic_tables::BECKMANN_SMITH,
@@ -201,20 +369,21 @@ impl Tables {
 
     /// The tables at the roughness of one lobe per lane, `m_x` along the tangent and `m_y`
     /// along the bitangent (`None`: isotropic of `m_x`), each clamped as
-    /// [`Material::evaluated_roughness`]: one cell along the roughness (one `ln`, two when
-    /// anisotropic) for every lookup of the lobe.
+    /// [`Material::evaluated_roughness`]: two rows along the roughness (and, anisotropic, the
+    /// anisotropic table's cell, with two `ln`) for every lookup of the lobe.
     #[inline(always)]
     #[must_use]
     pub fn at<R: Lanes>(&self, m_x: R, m_y: Option<R>) -> AlbedoRow<'static, R> {
         let m_x = Material::evaluated_roughness(m_x);
         let Some(m_y) = m_y else {
-            return self.isotropic.at(m_x);
+            return self.rows.at(m_x);
         };
         let m_y = Material::evaluated_roughness(m_y);
         let x_major = m_y.le(m_x);
         let (major, minor) = (m_x.max(m_y), m_x.min(m_y));
-        let x = roughness_coordinate((m_x * m_y).sqrt());
-        let mut row = self.isotropic.at_coordinate(x);
+        let mean = (m_x * m_y).sqrt();
+        let x = roughness_coordinate(mean);
+        let mut row = self.rows.at(mean);
         // The anisotropic table spans the same roughnesses with fewer nodes.
         let coarse = (ANISOTROPIC_ROUGHNESS_NODES - 1) as f32 / (ROUGHNESS_NODES - 1) as f32;
         let (j, fj) = cell(x * coarse, ANISOTROPIC_ROUGHNESS_NODES);
@@ -256,12 +425,19 @@ impl Tables {
             loss_avg: row.loss_avg,
         }
     }
+
+    /// `E(μ, m)` per lane, isotropic: [`AlbedoRow::e`] of [`Tables::at`]`(m, None)`.
+    #[inline(always)]
+    #[must_use]
+    pub fn e<R: Lanes>(&self, cos_theta: R, m: R) -> R {
+        self.at(m, None).e(cos_theta, R::splat(1.0))
+    }
 }
 
 /// One lobe's isotropic albedo at a roughness that every lane shares (a batch of one material
-/// whose roughness is not streamed): the cubic along the roughness already combined at every
+/// whose roughness is not streamed): the two rows around it already interpolated at every
 /// node of `μ`, so that [`AlbedoRow::loss`] interpolates two nodes of it where it would read
-/// eight of the table. The same function of `μ`, rounded once more.
+/// four of the table. The same function of `μ`, rounded once more.
 #[derive(Clone, Copy, Debug)]
 pub struct UniformRow {
     /// `1 − E(μ_i, m)` at node `i`.
@@ -277,7 +453,7 @@ impl UniformRow {
     pub fn lanes<R: Lanes>(&self) -> AlbedoRow<'_, R> {
         AlbedoRow {
             table: &self.loss,
-            cubic: None,
+            between: None,
             loss_avg: R::splat(self.loss_avg),
             anisotropy: None,
         }
@@ -290,71 +466,16 @@ impl AlbedoTable {
     pub fn of(distribution: Distribution, masking: Masking) -> &'static Self {
         Tables::of(distribution, masking).isotropic
     }
-
-    /// The table at the roughness `m` of each lane (in the table's range; [`Tables::at`]
-    /// clamps it first): its cell along the roughness, found once for every lookup of one lobe.
-    #[inline(always)]
-    #[must_use]
-    pub fn at<R: Lanes>(&self, m: R) -> AlbedoRow<'_, R> {
-        self.at_coordinate(roughness_coordinate(m))
-    }
-
-    /// [`AlbedoTable::at`] the grid coordinate `x` along the roughness: the four rows of
-    /// Catmull–Rom's cubic around it (the ends repeated at the table's edges), their weights, and
-    /// `1 − E_avg(m)`, the same combination of the rows' losses.
-    #[inline(always)]
-    fn at_coordinate<R: Lanes>(&self, x: R) -> AlbedoRow<'_, R> {
-        let (j, t) = cell(x, ROUGHNESS_NODES);
-        let last = (ROUGHNESS_NODES - 1) as f32;
-        let rows = [
-            (j - 1.0).max(R::splat(0.0)),
-            j,
-            j + 1.0,
-            (j + 2.0).min(R::splat(last)),
-        ];
-        let (t2, t3) = (t * t, t * t * t);
-        let weights = [
-            (t2 * 2.0 - t3 - t) * 0.5,
-            (t3 * 3.0 - t2 * 5.0 + 2.0) * 0.5,
-            (t2 * 4.0 - t3 * 3.0 + t) * 0.5,
-            (t3 - t2) * 0.5,
-        ];
-        let (one, mut loss_avg) = (R::splat(1.0), R::splat(0.0));
-        for k in 0..4 {
-            loss_avg = (one - R::gather(&self.e_avg, rows[k])).mul_add(weights[k], loss_avg);
-        }
-        AlbedoRow {
-            table: &self.e,
-            cubic: Some(Cubic {
-                rows: [
-                    rows[0] * COS_NODES as f32,
-                    rows[1] * COS_NODES as f32,
-                    rows[2] * COS_NODES as f32,
-                    rows[3] * COS_NODES as f32,
-                ],
-                weights,
-            }),
-            loss_avg,
-            anisotropy: None,
-        }
-    }
-
-    /// `E(μ, m)` per lane, isotropic: [`AlbedoRow::e`] of [`AlbedoTable::at`]`(m)`.
-    #[inline(always)]
-    #[must_use]
-    pub fn e<R: Lanes>(&self, cos_theta: R, m: R) -> R {
-        self.at(m).e(cos_theta, R::splat(1.0))
-    }
 }
 
 /// The tables at one lobe's roughness per lane ([`Tables::at`]).
 #[derive(Clone, Copy, Debug)]
 pub struct AlbedoRow<'a, R: Lanes> {
-    /// The isotropic table's `E` (with `cubic`), or one row of the losses `1 − E`
+    /// The losses `1 − E` of [`RoughnessRows`] (with `between`), or of one row
     /// ([`UniformRow`], without).
     table: &'a [f32],
-    /// The rows of `table` that the cubic along the roughness combines.
-    cubic: Option<Cubic<R>>,
+    /// The two rows of `table` around the lobe's roughness.
+    between: Option<Between<R>>,
     /// `1 − E_avg` of the lobe. `E` and `E_avg` are interpolated as losses `1 − E`: each
     /// node's is exact in `f32` where `E ≥ ½`, so that the small loss of a smooth lobe keeps its
     /// relative precision (an interpolated `E` is rounded to a few 1e-8, which is 1e-5 of a
@@ -364,14 +485,14 @@ pub struct AlbedoRow<'a, R: Lanes> {
     anisotropy: Option<Anisotropy<'a, R>>,
 }
 
-/// The four rows of the isotropic table around a lobe's roughness, per lane
-/// ([`AlbedoTable::at`]).
+/// The two rows of [`RoughnessRows`] around a lobe's roughness, per lane
+/// ([`RoughnessRows::at`]).
 #[derive(Clone, Copy, Debug)]
-struct Cubic<R> {
-    /// The index of the first node of each row.
-    rows: [R; 4],
-    /// Catmull–Rom's weights of the rows.
-    weights: [R; 4],
+struct Between<R> {
+    /// The index of the first node of the row below.
+    first: R,
+    /// The position between it and the next row.
+    t: R,
 }
 
 /// The cell of [`AnisotropicTable`] of one lobe per lane.
@@ -404,20 +525,8 @@ impl<R: Lanes> AlbedoRow<'_, R> {
     pub fn loss(&self, cos_theta: R, cos2_phi: R) -> R {
         let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
         let (i, fx) = cell(x, COS_NODES);
-        let one = R::splat(1.0);
-        let mut loss = match &self.cubic {
-            Some(cubic) => {
-                let mut loss = R::splat(0.0);
-                for k in 0..4 {
-                    let node = cubic.rows[k] + i;
-                    let (a, b) = (
-                        R::gather(self.table, node),
-                        R::gather(self.table, node + 1.0),
-                    );
-                    loss = lerp(one - a, one - b, fx).mul_add(cubic.weights[k], loss);
-                }
-                loss
-            }
+        let mut loss = match &self.between {
+            Some(rows) => plane(self.table, rows.first + i, COS_NODES as f32, fx, rows.t),
             None => pair(self.table, i, fx),
         };
         if let Some(a) = &self.anisotropy {
@@ -435,24 +544,20 @@ impl<R: Lanes> AlbedoRow<'_, R> {
 }
 
 impl AlbedoRow<'_, f32> {
-    /// The isotropic loss `1 − E` at every node of `μ`, the cubic's combination of its rows'
-    /// (for [`UniformRow`]). Without fused multiply–adds, which the baseline instruction set
-    /// would call a function for: the loop is vectorized instead.
+    /// The isotropic loss `1 − E` at every node of `μ`, interpolated between the two rows
+    /// (for [`UniformRow`]).
     fn nodes(&self) -> [f32; COS_NODES] {
-        let Some(cubic) = &self.cubic else {
+        let Some(rows) = &self.between else {
             return std::array::from_fn(|i| self.table[i]);
         };
-        // Each row's first node, a whole number below the table's length (AlbedoTable::at).
-        let rows = cubic
-            .rows
-            .map(|first| &self.table[first as usize..][..COS_NODES]);
-        let w = cubic.weights;
-        std::array::from_fn(|i| {
-            (1.0 - rows[0][i]) * w[0]
-                + (1.0 - rows[1][i]) * w[1]
-                + (1.0 - rows[2][i]) * w[2]
-                + (1.0 - rows[3][i]) * w[3]
-        })
+        // The first node of the row below, a whole number below the table's length
+        // (RoughnessRows::at).
+        let first = rows.first as usize;
+        let (below, above) = (
+            &self.table[first..][..COS_NODES],
+            &self.table[first + COS_NODES..][..COS_NODES],
+        );
+        std::array::from_fn(|i| lerp(below[i], above[i], rows.t))
     }
 }
 
@@ -502,7 +607,8 @@ fn plane<R: Lanes>(table: &[f32], k: R, stride: f32, s: R, t: R) -> R {
 /// `table[k] + (table[k + 1] − table[k]) t` per lane.
 #[inline(always)]
 fn pair<R: Lanes>(table: &[f32], k: R, t: R) -> R {
-    lerp(R::gather(table, k), R::gather(table, k + 1.0), t)
+    let (a, b) = R::gather_pair(table, k);
+    lerp(a, b, t)
 }
 
 /// The grid coordinate of `m` along the roughness, in `[0, ROUGHNESS_NODES − 1]`.
