@@ -2,7 +2,7 @@
 #
 #   make demo      install Embree if missing, build the library and the Embree demo, render
 #                  out/demo.png and out/textured.png (1280x720)
-#   make test      every test: Rust value/ABI/bad-input tests, C programs, header drift, lint
+#   make test      every test: Rust value/ABI/bad-input tests, C programs, header drift, lint (fmt, clippy, rustdoc)
 #   make install   PREFIX=/usr/local: shared and static library, header, pkg-config, CMake
 #   make bench     throughput through the C ABI (c_examples/bench.c), JSON in target/bench.json
 #   make header    regenerate include/cook_torrance.h from src/ffi (cbindgen)
@@ -64,6 +64,7 @@ lint:
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets --features test-hooks -- -D warnings
 	$(CARGO) clippy --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps
 
 header:
 	BLESS=1 $(CARGO) test --test header committed_header_is_current

@@ -498,7 +498,7 @@ const WINDOW: usize = 8 * CHUNK;
 /// with its streamed fields substituted. Every material must be valid, `out` as long as the
 /// streams.
 ///
-/// A window of [`WINDOW`] elements is put in order of material id first (only the ids are
+/// A window of 2048 elements (`WINDOW`) is put in order of material id first (only the ids are
 /// read for it); then each run of one id is read into packets of its material's kernel, which
 /// checks and evaluates them, and whose values are scattered back.
 ///

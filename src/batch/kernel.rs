@@ -734,7 +734,7 @@ pub(crate) const CHUNK: usize = 256;
 /// Structure-of-arrays columns of a packet, padded to a whole number of vectors.
 pub(crate) type Column = [f32; CHUNK];
 
-/// Up to [`CHUNK`] valid elements of one material as columns (a structure of arrays on the
+/// Up to 256 (`CHUNK`) valid elements of one material as columns (a structure of arrays on the
 /// stack), for a [`PacketKernel`], and their values.
 ///
 /// The shading points' reader fills it column by column: it sets `len`, `streamed` and the rows

@@ -20,7 +20,7 @@ const INVALID_SAMPLE: Sample = Sample {
 /// `out[i] = sample(material, n[i], v[i], u[i])`, up to the rounding of the vector kernels
 /// (within the accuracy bound of the per-call sample's density and weight at its direction).
 /// `material` must be valid; without tangents every lobe is isotropic of `m = roughness`, as
-/// in [`model::sample`].
+/// in [`model::sample()`].
 ///
 /// # Errors
 /// The invalid elements, which get an all-zero sample while the others are sampled.

@@ -74,7 +74,7 @@ pub fn white_lobe(distribution: Distribution, masking: Masking, m: f32) -> Mater
 }
 
 /// `E(μ_o)` of `material` (which should have `F = 1` for the albedo the tables hold): the
-/// integral of [`crate::model::eval`] (its first channel) over the hemisphere of `l` for `v` at
+/// integral of [`crate::model::eval()`] (its first channel) over the hemisphere of `l` for `v` at
 /// `cos θ_o = cos_theta_o` in `(0, 1]` and `n = z`, by [`half_vector_integral`] in the variables
 /// of `material`'s distribution and roughness (with a second lobe the rule is less exact, not
 /// wrong).
