@@ -654,7 +654,7 @@ fn run<R: Memory, const D: u32, const G: u32, const F: u32, const M: bool>(
     let two_sided = material.two_sided();
     let params = Params::<R>::of(&material);
     // The kernels without compensation keep `Shared::of` inlined, its constants (whether the
-    // index is grey) visible to the loop as before.
+    // index is grey) visible to the loop.
     let shared = &if M {
         Shared::with_uniform_rows(&material, true)
     } else {
