@@ -700,15 +700,23 @@ fn integrate_fresnel_average(fresnel: Fresnel, eta: Vec3, k: Vec3) -> Vec3 {
 #[inline(always)]
 #[must_use]
 pub fn fresnel_of_bounces<R: Lanes>(fresnel_average: Vec3, loss_avg: R) -> V3<R> {
-    let f = V3::splat_vec3(fresnel_average);
-    let one = R::splat(1.0);
-    let e_avg = one - loss_avg;
-    let denominator = f.scale(-loss_avg) + V3::splat(one);
+    let Vec3 { x, y, z } = fresnel_average;
+    // A grey F_avg (a grey index, FRESNEL_ONE) needs one division where a colour needs three.
+    if x == y && y == z {
+        return V3::splat(bounces(x, loss_avg));
+    }
     V3::new(
-        e_avg * f.x * f.x / denominator.x,
-        e_avg * f.y * f.y / denominator.y,
-        e_avg * f.z * f.z / denominator.z,
+        bounces(x, loss_avg),
+        bounces(y, loss_avg),
+        bounces(z, loss_avg),
     )
+}
+
+/// [`fresnel_of_bounces`] of one channel.
+#[inline(always)]
+fn bounces<R: Lanes>(fresnel_average: f32, loss_avg: R) -> R {
+    let f = R::splat(fresnel_average);
+    (R::splat(1.0) - loss_avg) * f * f / (f * -loss_avg + 1.0)
 }
 
 /// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe at `row` (`cos2_phi_o`:
