@@ -355,13 +355,8 @@ fn monte_carlo_albedo_matches_a_quadrature_of_eval() {
 /// The sampler's cosine is the geometry's `n·v`, bit for bit, at any lengths and angles.
 #[test]
 fn the_samplers_cosine_is_the_geometrys() {
-    let mut x = 0x9E37_79B9u32;
-    let mut next = || {
-        x ^= x << 13;
-        x ^= x >> 17;
-        x ^= x << 5;
-        (x as f32 / u32::MAX as f32) * 2.0 - 1.0
-    };
+    let mut rng = Rng::new(0x9E37_79B9);
+    let mut next = || (rng.uniform() * 2.0 - 1.0) as f32;
     for i in 0..10_000 {
         let scale = 2f32.powi(i % 200 - 100);
         let n = Vec3::new(next(), next(), next()) * scale;
