@@ -247,7 +247,8 @@ fn catmull_rom(values: &[f64], x: f64) -> f64 {
 }
 
 /// The rows that lookups read are the committed table's cubic in `ln m` at their roughnesses
-/// (computed again here, in the Hermite form), the ends of the table's range held; their
+/// (computed again here, in the Hermite form), the ends of the table's range held, each row
+/// inside stored the same beside the row below and the row above; their
 /// roughnesses are `2^e (1 + r/32)`, exact in `f32`; and a lookup at a row's roughness reads
 /// that row.
 #[test]
@@ -267,6 +268,16 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
             let mantissa = 1.0 + (j % ROWS_PER_OCTAVE) as f64 / ROWS_PER_OCTAVE as f64;
             assert_eq!(m, mantissa * 2f64.powi(octave), "row {j}");
             let x = (m.clamp(lo, hi) / lo).ln() / (hi / lo).ln() * (ROUGHNESS_NODES - 1) as f64;
+            // A row inside is stored twice, beside the one below and the one above.
+            if (1..DENSE_ROWS - 1).contains(&j) {
+                for i in 0..COS_NODES {
+                    let (above, below) = (
+                        rows.pairs[2 * ((j - 1) * COS_NODES + i) + 1],
+                        rows.pairs[2 * (j * COS_NODES + i)],
+                    );
+                    assert_eq!(above.to_bits(), below.to_bits(), "{name} ({i}, {j})");
+                }
+            }
             for i in 0..=COS_NODES {
                 let column: Vec<f64> = (0..ROUGHNESS_NODES)
                     .map(|r| {
@@ -279,7 +290,7 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
                     .collect();
                 let want = catmull_rom(&column, x);
                 let got = f64::from(if i < COS_NODES {
-                    rows.loss[j * COS_NODES + i]
+                    rows.loss(j, i)
                 } else {
                     rows.loss_avg[j]
                 });
@@ -290,7 +301,7 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
                 let at = tables.at::<f32>(m as f32, None);
                 let want = rows.loss_avg[j];
                 assert!((at.loss_avg - want).abs() <= 1e-6 * want, "{name} row {j}");
-                let row = &rows.loss[j * COS_NODES..][..COS_NODES];
+                let row: Vec<f32> = (0..COS_NODES).map(|i| rows.loss(j, i)).collect();
                 for i in 0..COS_NODES {
                     let mu = cos_theta_of_node(i) as f32;
                     // (A lookup keeps E in [1e-4, 1].)

@@ -82,6 +82,20 @@ impl Div for F32x8 {
     }
 }
 
+/// The lanes of `x` as indices, whole numbers limited to `[0, last]` (NaN to 0: `max`), exact
+/// in `f32` for `last < 2²⁴`: what the loads of a gather use.
+#[inline(always)]
+fn indices(x: F32x8, last: usize) -> [i32; 8] {
+    let mut index = [0i32; 8];
+    let x = x.clamp(0.0, last as f32);
+    // SAFETY: `index` is 32 bytes, what the unaligned store writes.
+    avx!(_mm256_storeu_si256(
+        index.as_mut_ptr().cast(),
+        _mm256_cvttps_epi32(x.0)
+    ));
+    index
+}
+
 impl Neg for F32x8 {
     type Output = Self;
     #[inline(always)]
@@ -246,26 +260,70 @@ impl Lanes for F32x8 {
         )))
     }
     #[inline(always)]
+    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
+        assert!(table.len() >= 4 && table.len() <= 1 << 24);
+        let index = indices(x, table.len() - 4);
+        // SAFETY: every index is in [0, table.len() − 4], so each lane's 16 bytes are four
+        // elements of `table` (loads of 16 bytes need no alignment).
+        avx!({
+            let base = table.as_ptr();
+            // Lane j's four in the low half, lane k's in the high half.
+            macro_rules! lanes {
+                ($j:expr, $k:expr) => {
+                    _mm256_insertf128_ps::<1>(
+                        _mm256_castps128_ps256(_mm_loadu_ps(base.add(index[$j] as usize))),
+                        _mm_loadu_ps(base.add(index[$k] as usize)),
+                    )
+                };
+            }
+            let (l0, l1, l2, l3) = (lanes!(0, 4), lanes!(1, 5), lanes!(2, 6), lanes!(3, 7));
+            // A 4 × 4 transpose in each half: elements (0 0 1 1), (2 2 3 3) of lanes 0 and 1 …
+            let (t0, t1) = (_mm256_unpacklo_ps(l0, l1), _mm256_unpackhi_ps(l0, l1));
+            let (t2, t3) = (_mm256_unpacklo_ps(l2, l3), _mm256_unpackhi_ps(l2, l3));
+            let (t0, t1, t2, t3) = (
+                _mm256_castps_pd(t0),
+                _mm256_castps_pd(t1),
+                _mm256_castps_pd(t2),
+                _mm256_castps_pd(t3),
+            );
+            // … then element e of lanes 0–3 and 4–7.
+            [
+                F32x8(_mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2))),
+                F32x8(_mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2))),
+                F32x8(_mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3))),
+                F32x8(_mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3))),
+            ]
+        })
+    }
+    #[inline(always)]
     fn gather_pair(table: &[f32], x: Self) -> (Self, Self) {
         assert!(table.len() >= 2 && table.len() <= 1 << 24);
-        let x = x.clamp(0.0, (table.len() - 2) as f32);
-        // SAFETY: every index is a whole number in [0, table.len() − 2] (max gives 0 for NaN),
-        // exact in f32 below 2²⁴, so each lane's 8 bytes are two elements of `table` (a gather
-        // needs no alignment).
+        let index = indices(x, table.len() - 2);
+        // SAFETY: every index is in [0, table.len() − 2], so each lane's 8 bytes are two
+        // elements of `table` (loads of 8 bytes need no alignment). Eight loads of a pair
+        // each, not two 64-bit gathers: AMD's Zen runs the gather's microcode at 1.6 times the
+        // time of the loads (5.8 and 3.5 ns per 8 lanes, measured alone).
         avx!({
-            let index = _mm256_cvttps_epi32(x.0);
-            let base = table.as_ptr().cast::<i64>();
+            let base = table.as_ptr();
+            // (No closure: it may compile to a call, out of the kernel's instruction set.)
+            macro_rules! two {
+                ($j:expr, $k:expr) => {
+                    _mm_loadh_pd(
+                        _mm_load_sd(base.add(index[$j] as usize).cast()),
+                        base.add(index[$k] as usize).cast(),
+                    )
+                };
+            }
             // Lanes 0–3 and 4–7: (a0 b0 a1 b1 | a2 b2 a3 b3) and (a4 b4 a5 b5 | a6 b6 a7 b7).
-            let low = _mm256_castsi256_ps(_mm256_i32gather_epi64::<4>(
-                base,
-                _mm256_castsi256_si128(index),
+            let low = _mm256_castpd_ps(_mm256_insertf128_pd::<1>(
+                _mm256_castpd128_pd256(two!(0, 1)),
+                two!(2, 3),
             ));
-            let high = _mm256_castsi256_ps(_mm256_i32gather_epi64::<4>(
-                base,
-                _mm256_extracti128_si256::<1>(index),
+            let high = _mm256_castpd_ps(_mm256_insertf128_pd::<1>(
+                _mm256_castpd128_pd256(two!(4, 5)),
+                two!(6, 7),
             ));
             // (a0 a1 a4 a5 | a2 a3 a6 a7), then its 64-bit quarters in the order 0, 2, 1, 3.
-            // (No closure: it may compile to a call, out of the kernel's instruction set.)
             let a = _mm256_castps_pd(_mm256_shuffle_ps::<0b10_00_10_00>(low, high));
             let b = _mm256_castps_pd(_mm256_shuffle_ps::<0b11_01_11_01>(low, high));
             (

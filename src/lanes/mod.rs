@@ -109,6 +109,24 @@ pub trait Lanes:
         (Self::gather(table, x), Self::gather(table, x + 1.0))
     }
 
+    /// `table[x_k..x_k + 4]` per lane, for whole numbers `x_k`: four neighbours, each index
+    /// first limited to `[0, table.len() − 4]`, NaN to 0. Two [`Lanes::gather_pair`]s unless a
+    /// lane type loads the four at once.
+    ///
+    /// # Panics
+    /// If `table` has fewer than four elements or more than 2²⁴.
+    #[inline(always)]
+    #[must_use]
+    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
+        assert!(table.len() >= 4);
+        let x = x.clamp(0.0, (table.len() - 4) as f32);
+        let ((a, b), (c, d)) = (
+            Self::gather_pair(table, x),
+            Self::gather_pair(table, x + 2.0),
+        );
+        [a, b, c, d]
+    }
+
     /// `1/x`.
     #[inline(always)]
     #[must_use]

@@ -149,6 +149,12 @@ impl<R: Lanes> Lanes for Pair<R> {
         (Pair(a0, a1), Pair(b0, b1))
     }
     #[inline(always)]
+    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
+        let ([a0, b0, c0, d0], [a1, b1, c1, d1]) =
+            (R::gather_quad(table, x.0), R::gather_quad(table, x.1));
+        [Pair(a0, a1), Pair(b0, b1), Pair(c0, c1), Pair(d0, d1)]
+    }
+    #[inline(always)]
     fn frexp(self) -> (Self, Self) {
         let ((e0, s0), (e1, s1)) = (self.0.frexp(), self.1.frexp());
         (Pair(e0, e1), Pair(s0, s1))

@@ -167,7 +167,11 @@ impl Shared {
     /// (`uniform_roughness`; the second lobe's always is): the isotropic albedo of the lobes
     /// that a compensating material uses, interpolated along the roughness once. Not for the
     /// per-call functions, which would compute a row of the table to read two of its nodes.
+    /// Inlined, as [`Shared::of`], so that a kernel sees `grey` computed in its own body and
+    /// takes that branch once per call, not once per vector (out of line, it cost the
+    /// compensated batch 1.18 × the time of `NONE` before any compensation).
     #[must_use]
+    #[inline(always)]
     pub fn with_uniform_rows(material: &Material, uniform_roughness: bool) -> Self {
         let mut shared = Self::of(material);
         if material.multiscatter != Multiscatter::None {

@@ -24,7 +24,7 @@
 //!   in `ln m` between the committed rows left errors of 1.3e-3), at [`ROWS_PER_OCTAVE`] rows
 //!   per octave, `m = 2^e (1 + r/32)`: a lookup finds its two rows from the exponent and the
 //!   mantissa of `m`, without a logarithm, and interpolates linearly between them and in `√μ`
-//!   (four nodes, two pairs of neighbours). A roughness outside the range is looked up at the
+//!   (four nodes, 16 contiguous bytes: each row is stored beside the next). A roughness outside the range is looked up at the
 //!   nearest end.
 //! - **Anisotropic**: the albedo of a lobe of roughness `m_x` along the tangent and `m_y` along
 //!   the bitangent depends on the view's azimuth `φ` and on the aspect `m_x/m_y` as well. The
@@ -203,11 +203,13 @@ pub struct AnisotropicTable {
 /// [`ROWS_PER_OCTAVE`] rows per octave ([`dense_row_roughness`]), as losses `1 − E`: what a
 /// lookup reads. Computed from the committed [`AlbedoTable`] at compile time, in `f64`, by
 /// Catmull–Rom's cubic in `ln m` (the ends of the table repeated; a row outside the table's
-/// range of roughness is its nearest end).
+/// range of roughness is its nearest end). Each row is stored beside the next one, so that
+/// the four nodes of a lookup's cell are 16 contiguous bytes ([`Lanes::gather_quad`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RoughnessRows {
-    /// `1 − E(μ_i, m_j)` at `j · COS_NODES + i`.
-    pub loss: [f32; DENSE_ROWS * COS_NODES],
+    /// `1 − E(μ_i, m_j)` and `1 − E(μ_i, m_{j+1})` at `2 (j · COS_NODES + i)` and the next
+    /// index, for `j < DENSE_ROWS − 1`: every row but the ends twice ([`RoughnessRows::loss`]).
+    pub pairs: [f32; 2 * (DENSE_ROWS - 1) * COS_NODES],
     /// `1 − E_avg(m_j)`.
     pub loss_avg: [f32; DENSE_ROWS],
 }
@@ -217,7 +219,7 @@ impl RoughnessRows {
     #[must_use]
     pub const fn resample(table: &AlbedoTable) -> Self {
         let mut rows = Self {
-            loss: [0.0; DENSE_ROWS * COS_NODES],
+            pairs: [0.0; 2 * (DENSE_ROWS - 1) * COS_NODES],
             loss_avg: [0.0; DENSE_ROWS],
         };
         let (lo, hi) = (TABLE_MIN_ROUGHNESS as f64, TABLE_MAX_ROUGHNESS as f64);
@@ -265,7 +267,13 @@ impl RoughnessRows {
                     k += 1;
                 }
                 if i < COS_NODES {
-                    rows.loss[j * COS_NODES + i] = loss as f32;
+                    // Row j is the first of pair j and the second of pair j − 1.
+                    if j < DENSE_ROWS - 1 {
+                        rows.pairs[2 * (j * COS_NODES + i)] = loss as f32;
+                    }
+                    if j > 0 {
+                        rows.pairs[2 * ((j - 1) * COS_NODES + i) + 1] = loss as f32;
+                    }
                 } else {
                     rows.loss_avg[j] = loss as f32;
                 }
@@ -274,6 +282,16 @@ impl RoughnessRows {
             j += 1;
         }
         rows
+    }
+
+    /// `1 − E(μ_i, m_j)`, row `j` at node `i`.
+    #[must_use]
+    pub const fn loss(&self, j: usize, i: usize) -> f32 {
+        if j < DENSE_ROWS - 1 {
+            self.pairs[2 * (j * COS_NODES + i)]
+        } else {
+            self.pairs[2 * ((j - 1) * COS_NODES + i) + 1]
+        }
     }
 
     /// The rows at the roughness `m` of each lane: the two around it, found from the exponent
@@ -286,7 +304,7 @@ impl RoughnessRows {
         let y = (exponent - FIRST_OCTAVE as f32) * per_octave + (mantissa - 1.0) * per_octave;
         let (j, t) = cell(y, DENSE_ROWS);
         AlbedoRow {
-            table: &self.loss,
+            table: &self.pairs,
             between: Some(Between {
                 first: j * COS_NODES as f32,
                 t,
@@ -471,8 +489,8 @@ impl AlbedoTable {
 /// The tables at one lobe's roughness per lane ([`Tables::at`]).
 #[derive(Clone, Copy, Debug)]
 pub struct AlbedoRow<'a, R: Lanes> {
-    /// The losses `1 − E` of [`RoughnessRows`] (with `between`), or of one row
-    /// ([`UniformRow`], without).
+    /// The pairs of rows of [`RoughnessRows`] (with `between`), or the losses `1 − E` of one
+    /// row ([`UniformRow`], without).
     table: &'a [f32],
     /// The two rows of `table` around the lobe's roughness.
     between: Option<Between<R>>,
@@ -489,7 +507,7 @@ pub struct AlbedoRow<'a, R: Lanes> {
 /// ([`RoughnessRows::at`]).
 #[derive(Clone, Copy, Debug)]
 struct Between<R> {
-    /// The index of the first node of the row below.
+    /// `j · COS_NODES`, of the row `j` below.
     first: R,
     /// The position between it and the next row.
     t: R,
@@ -526,7 +544,16 @@ impl<R: Lanes> AlbedoRow<'_, R> {
         let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
         let (i, fx) = cell(x, COS_NODES);
         let mut loss = match &self.between {
-            Some(rows) => plane(self.table, rows.first + i, COS_NODES as f32, fx, rows.t),
+            Some(rows) => {
+                // Rows j and j + 1 at nodes i and i + 1.
+                let [below, above, next_below, next_above] =
+                    R::gather_quad(self.table, (rows.first + i) * 2.0);
+                lerp(
+                    lerp(below, next_below, fx),
+                    lerp(above, next_above, fx),
+                    rows.t,
+                )
+            }
             None => pair(self.table, i, fx),
         };
         if let Some(a) = &self.anisotropy {
@@ -550,14 +577,10 @@ impl AlbedoRow<'_, f32> {
         let Some(rows) = &self.between else {
             return std::array::from_fn(|i| self.table[i]);
         };
-        // The first node of the row below, a whole number below the table's length
+        // The pair of rows below and above, whole numbers below the table's length
         // (RoughnessRows::at).
-        let first = rows.first as usize;
-        let (below, above) = (
-            &self.table[first..][..COS_NODES],
-            &self.table[first + COS_NODES..][..COS_NODES],
-        );
-        std::array::from_fn(|i| lerp(below[i], above[i], rows.t))
+        let pairs = &self.table[2 * rows.first as usize..][..2 * COS_NODES];
+        std::array::from_fn(|i| lerp(pairs[2 * i], pairs[2 * i + 1], rows.t))
     }
 }
 
