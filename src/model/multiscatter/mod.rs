@@ -24,8 +24,8 @@
 //!   in `ln m` between the committed rows left errors of 1.3e-3), at [`ROWS_PER_OCTAVE`] rows
 //!   per octave, `m = 2^e (1 + r/32)`: a lookup finds its two rows from the exponent and the
 //!   mantissa of `m`, without a logarithm, and interpolates linearly between them and in `√μ`
-//!   (four nodes, 16 contiguous bytes: each row is stored beside the next). A roughness outside the range is looked up at the
-//!   nearest end.
+//!   (four nodes, 16 contiguous bytes: each row is stored beside the next). A roughness
+//!   outside the range is looked up at the nearest end.
 //! - **Anisotropic**: the albedo of a lobe of roughness `m_x` along the tangent and `m_y` along
 //!   the bitangent depends on the view's azimuth `φ` and on the aspect `m_x/m_y` as well. The
 //!   second table holds the difference `ΔE(μ, m, a, cos²φ)` from the isotropic `E(μ, m)` at
@@ -577,8 +577,8 @@ impl AlbedoRow<'_, f32> {
         let Some(rows) = &self.between else {
             return std::array::from_fn(|i| self.table[i]);
         };
-        // The pair of rows below and above, whole numbers below the table's length
-        // (RoughnessRows::at).
+        // The rows below and above side by side from 2 · first, a whole number below the
+        // table's length (RoughnessRows::at).
         let pairs = &self.table[2 * rows.first as usize..][..2 * COS_NODES];
         std::array::from_fn(|i| lerp(pairs[2 * i], pairs[2 * i + 1], rows.t))
     }
