@@ -24,7 +24,6 @@ use cook_torrance::model::{
 use cook_torrance_status as S;
 use glam::DVec3;
 use glam::Vec3;
-use std::fmt::Write as _;
 use std::mem::size_of;
 use support::relative_error;
 
@@ -66,19 +65,6 @@ fn assert_within_bound(value: cook_torrance_rgb, expected: Vec3, floor: f64, wha
     }
 }
 
-/// `values` as the lines of an array literal, 8 numbers a line.
-fn numbers(values: &[f32]) -> String {
-    let mut s = String::new();
-    for row in values.chunks(8) {
-        s.push_str("       ");
-        for x in row {
-            write!(s, " {x:e},").unwrap();
-        }
-        s.push('\n');
-    }
-    s
-}
-
 /// The head of a generated file of tables of type `ty`, made by `function`.
 fn generated_head(what: &str, function: &str, ty: &str) -> String {
     format!(
@@ -98,8 +84,8 @@ fn generated_static(
         "\n/// {distribution:?} with {masking:?} masking.\npub(super) static {name}: {ty} = {ty} \
          {{\n    #[rustfmt::skip]\n    {first}: [\n{}    ],\n    #[rustfmt::skip]\n    {second}: \
          [\n{}    ],\n}};\n",
-        numbers(a),
-        numbers(b)
+        support::rust_numbers(a),
+        support::rust_numbers(b)
     )
 }
 

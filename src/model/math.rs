@@ -17,6 +17,31 @@ pub fn pow5<R: Lanes>(x: R) -> R {
     x2 * x2 * x
 }
 
+/// `a + (b − a) t`.
+#[inline(always)]
+#[must_use]
+pub fn lerp<R: Lanes>(a: R, b: R, t: R) -> R {
+    (b - a).mul_add(t, a)
+}
+
+/// `(⌊x⌋, x − ⌊x⌋)` for `x` in `[0, nodes − 1]`, the cell's first node at most `nodes − 2`:
+/// the cell of a table's `nodes` nodes that holds `x`, and the position in it.
+#[inline(always)]
+#[must_use]
+pub fn cell<R: Lanes>(x: R, nodes: usize) -> (R, R) {
+    let i = x.trunc().min(R::splat((nodes - 2) as f32));
+    (i, x - i)
+}
+
+/// `table[k] + (table[k + 1] − table[k]) t` per lane, `k` a whole number with `k + 1` in
+/// `table`.
+#[inline(always)]
+#[must_use]
+pub fn pair<R: Lanes>(table: &[f32], k: R, t: R) -> R {
+    let (a, b) = R::gather_pair(table, k);
+    lerp(a, b, t)
+}
+
 /// `1/√π`.
 pub(crate) const FRAC_1_SQRT_PI: f32 = 0.564_189_6;
 

@@ -20,6 +20,7 @@ pub mod math;
 pub mod multiscatter;
 pub mod presets;
 pub mod sample;
+pub mod slope_starts;
 
 pub(crate) use enums::abi_enums;
 pub use eval::{Terms, eval, eval_geometry, eval_tangent, eval_terms, eval_terms_tangent};

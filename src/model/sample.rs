@@ -28,9 +28,9 @@
 //! Like the model, the sampler is written once over [`Lanes`]: the per-call functions run it on
 //! `f32`, the shading points' kernels on vectors. Its data-dependent branches are selects
 //! (both lobes are sampled, the lobe drawn picked per lane), `sin`, `cos`, `ln`, `exp` and the
-//! inverse error function are polynomials, and Jakob's Newton iteration runs until every lane
-//! has converged, a converged lane keeping its value, so that a lane's sample never depends on
-//! the others'.
+//! inverse error function are polynomials, and Jakob's Newton iteration (from a tabulated
+//! start, [`super::slope_starts`]) runs until every lane has converged, a converged lane
+//! keeping its value, so that a lane's sample never depends on the others'.
 
 use super::anisotropy::Slopes;
 pub use super::enums::Lobe;
@@ -42,7 +42,7 @@ use super::material::{Distribution, Masking, Material, Multiscatter};
 use super::math::{
     FRAC_1_SQRT_PI, acos_estimate, erf, erf_inv, exp, ln_1p, pow_unit, sin_cos_turn, sqr,
 };
-use crate::lanes::{Lanes, Memory, V3, polynomial};
+use crate::lanes::{Lanes, Memory, V3};
 use glam::Vec3;
 use std::f32::consts::FRAC_1_PI;
 
@@ -558,7 +558,8 @@ fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, (s, c): (R, R)) -> V3<R> 
 }
 
 /// Jakob 2014: a visible slope of Beckmann with α = 1 seen from the unit `wo`, rotated into the
-/// frame of `wo`'s azimuth. Newton–bisection inversion of the slope CDF in the `erf` domain;
+/// frame of `wo`'s azimuth. Newton–bisection inversion of the slope CDF in the `erf` domain,
+/// from the tabulated solution ([`super::slope_starts`]) rather than Jakob's fitted guess;
 /// `(s, c) = sin_cos_turn(u2)`.
 #[inline(always)]
 fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R, (s, c): (R, R)) -> (R, R) {
@@ -581,10 +582,8 @@ fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R, (s, c): (R, R
     let sin_theta = (one - sqr(cos_theta)).max(zero).sqrt();
     let tan_theta = sin_theta / cos_theta;
     let cot_theta = cos_theta / sin_theta;
-    let theta = acos_estimate(cos_theta);
     let (mut a, mut c_max) = (-one, erf(cot_theta));
-    let fit = polynomial(theta, [1.0, -0.876, 0.4265, -0.0594]);
-    let mut b = c_max - (one + c_max) * pow_unit(one - u1, fit);
+    let mut b = super::slope_starts::start(acos_estimate(cos_theta), u1);
     let tan_theta_pi = tan_theta * FRAC_1_SQRT_PI;
     let normalization = (one + c_max + tan_theta_pi * exp(-sqr(cot_theta))).recip();
     let mut done = at_normal;

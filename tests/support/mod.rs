@@ -21,3 +21,17 @@ pub mod soa;
 pub fn relative_error(a: f64, b: f64, floor: f64) -> f64 {
     (a - b).abs() / b.abs().max(floor)
 }
+
+/// `values` as the lines of an array literal, 8 numbers a line (for the generated tables).
+pub fn rust_numbers(values: &[f32]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    for row in values.chunks(8) {
+        s.push_str("       ");
+        for x in row {
+            write!(s, " {x:e},").unwrap();
+        }
+        s.push('\n');
+    }
+    s
+}

@@ -50,6 +50,7 @@ mod anisotropic_tables;
 mod tables;
 
 use super::material::{Distribution, Fresnel, Masking, Material};
+use super::math::{cell, lerp, pair};
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
 use std::cell::Cell;
@@ -627,13 +628,6 @@ fn plane<R: Lanes>(table: &[f32], k: R, stride: f32, s: R, t: R) -> R {
     lerp(pair(table, k, s), pair(table, k + stride, s), t)
 }
 
-/// `table[k] + (table[k + 1] − table[k]) t` per lane.
-#[inline(always)]
-fn pair<R: Lanes>(table: &[f32], k: R, t: R) -> R {
-    let (a, b) = R::gather_pair(table, k);
-    lerp(a, b, t)
-}
-
 /// The grid coordinate of `m` along the roughness, in `[0, ROUGHNESS_NODES − 1]`.
 #[inline(always)]
 fn roughness_coordinate<R: Lanes>(m: R) -> R {
@@ -642,20 +636,6 @@ fn roughness_coordinate<R: Lanes>(m: R) -> R {
         m.clamp(TABLE_MIN_ROUGHNESS, TABLE_MAX_ROUGHNESS) * (1.0 / TABLE_MIN_ROUGHNESS),
     );
     (t * ((ROUGHNESS_NODES - 1) as f32 / span)).clamp(0.0, (ROUGHNESS_NODES - 1) as f32)
-}
-
-/// `(⌊x⌋, x − ⌊x⌋)` with the cell's first node at most `nodes − 2`, for `x` in
-/// `[0, nodes − 1]`.
-#[inline(always)]
-fn cell<R: Lanes>(x: R, nodes: usize) -> (R, R) {
-    let i = x.trunc().min(R::splat((nodes - 2) as f32));
-    (i, x - i)
-}
-
-/// `a + (b − a) t`.
-#[inline(always)]
-fn lerp<R: Lanes>(a: R, b: R, t: R) -> R {
-    (b - a).mul_add(t, a)
 }
 
 /// `F_avg = 2∫₀¹ F(μ) μ dμ` per channel, by a 16-point Gauss–Legendre rule of the library's
