@@ -6,7 +6,7 @@
 //! intrinsics. The path is chosen once per process ([`active`]). The shading points' packet
 //! kernels ([`Packet`]) evaluate likewise; their sampling kernels, which hold the sampler, the
 //! density and the model, and the kernels of materials with energy compensation are compiled
-//! per distribution × masking for AVX2 alone (see `ANY_FRESNEL`).
+//! per distribution × masking, with the Fresnel term matched per use (see `ANY_FRESNEL`).
 //!
 //! Each vector of elements is first tested for the lanes that may reflect (a conservative sign
 //! test of `n·l` and `n·v`, `may_reflect`); when most may, it is evaluated at once, else it is
@@ -387,8 +387,8 @@ trait Family {
     /// compiled into these kernels only (the kernels of [`Family::entry`] have `M` false: see
     /// `eval_reflection`): in every one of all four Fresnel terms and both instruction sets it
     /// doubled the crate's build time and its memory. For the same reason the compensated
-    /// packet kernels (evaluating and sampling) are compiled for AVX2 alone, as the sampling
-    /// kernels are.
+    /// packet kernels (evaluating and sampling) match the Fresnel term per use, as the sampling
+    /// kernels do.
     fn compensated<const D: u32, const G: u32>(isa: Isa) -> Self::Entry;
 }
 
@@ -447,24 +447,28 @@ family!(Packets<false>, Option<[PacketKernel; 2]>, |isa| match isa {
 /// same way), not compiled into kernels of its own. Only these kernels compensate energy.
 const ANY_FRESNEL: u32 = u32::MAX;
 // A sampling kernel holds the sampler, the density and the model: it is compiled once per
-// distribution × masking, and for AVX2 only, which AVX-512 processors run too (the two paths
-// compute the same bits). Four Fresnel terms and two instruction sets would make eight times
-// the code, which the crate's build could not afford.
+// distribution × masking and instruction set (the two paths compute the same bits). Four
+// Fresnel terms would make four times the code, which the crate's build could not afford.
 family!(Packets<true>, Option<[PacketKernel; 2]>,
     |isa| any_fresnel_packets::<D, G, true, false>(isa),
     compensated: |isa| any_fresnel_packets::<D, G, true, true>(isa));
 
 /// The packet kernels of `D`, `G` with the material's Fresnel term ([`ANY_FRESNEL`]), without
-/// and with tangents, sampling when `S` and compensating energy when `M`: compiled for AVX2
-/// alone, which AVX-512 processors run too.
+/// and with tangents, sampling when `S` and compensating energy when `M`, for AVX2 and
+/// AVX-512.
 fn any_fresnel_packets<const D: u32, const G: u32, const S: bool, const M: bool>(
     isa: Isa,
 ) -> Option<[PacketKernel; 2]> {
     match isa {
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 | Isa::Avx512 => Some([
+        Isa::Avx2 => Some([
             avx2_packet::<D, G, ANY_FRESNEL, false, S, M>,
             avx2_packet::<D, G, ANY_FRESNEL, true, S, M>,
+        ]),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => Some([
+            avx512_packet::<D, G, ANY_FRESNEL, false, S, M>,
+            avx512_packet::<D, G, ANY_FRESNEL, true, S, M>,
         ]),
         _ => None,
     }
