@@ -2,7 +2,8 @@
 //! registers), with masks in mask registers (`u16`, bit `k` for lane `k`).
 //!
 //! The same operations as [`super::avx2`], one or a few intrinsics each, `#[inline(always)]`.
-//! Loads and stores of three-float vectors go through the AVX2 shuffles of each half.
+//! Loads and stores of three-float vectors go through the AVX2 shuffles of each half; pairs and
+//! quadruples of a table's neighbours are read by loads and a transpose, not gathers.
 
 use super::avx2::{from_fn8, load_aos8, store_aos8};
 use super::scalar::RECIP_SQRT_MAGIC;
@@ -181,6 +182,109 @@ impl Lanes for F32x16 {
             table.as_ptr().cast()
         )))
     }
+    #[inline(always)]
+    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
+        assert!(table.len() >= 4 && table.len() <= 1 << 24);
+        let index = indices(x, table.len() - 4);
+        // SAFETY: every index is in [0, table.len() − 4], so each lane's 16 bytes are four
+        // elements of `table` (loads of 16 bytes need no alignment). Sixteen loads, not four
+        // gathers: AMD's Zen runs gathers as microcode, as for AVX2 (`F32x8::gather_pair`).
+        avx512!({
+            let base = table.as_ptr();
+            // (No closure: it may compile to a call, out of the kernel's instruction set.)
+            macro_rules! quad {
+                ($k:expr) => {
+                    _mm_loadu_ps(base.add(index[$k] as usize))
+                };
+            }
+            // Lanes j, j + 4, j + 8, j + 12 in the four 128-bit blocks.
+            macro_rules! lanes {
+                ($j:expr) => {
+                    _mm512_insertf32x4::<3>(
+                        _mm512_insertf32x4::<2>(
+                            _mm512_insertf32x4::<1>(
+                                _mm512_castps128_ps512(quad!($j)),
+                                quad!($j + 4),
+                            ),
+                            quad!($j + 8),
+                        ),
+                        quad!($j + 12),
+                    )
+                };
+            }
+            let (l0, l1, l2, l3) = (lanes!(0), lanes!(1), lanes!(2), lanes!(3));
+            // A 4 × 4 transpose in each block, as `F32x8::gather_quad` does in each half.
+            let (t0, t1) = (_mm512_unpacklo_ps(l0, l1), _mm512_unpackhi_ps(l0, l1));
+            let (t2, t3) = (_mm512_unpacklo_ps(l2, l3), _mm512_unpackhi_ps(l2, l3));
+            let (t0, t1, t2, t3) = (
+                _mm512_castps_pd(t0),
+                _mm512_castps_pd(t1),
+                _mm512_castps_pd(t2),
+                _mm512_castps_pd(t3),
+            );
+            [
+                F32x16(_mm512_castpd_ps(_mm512_unpacklo_pd(t0, t2))),
+                F32x16(_mm512_castpd_ps(_mm512_unpackhi_pd(t0, t2))),
+                F32x16(_mm512_castpd_ps(_mm512_unpacklo_pd(t1, t3))),
+                F32x16(_mm512_castpd_ps(_mm512_unpackhi_pd(t1, t3))),
+            ]
+        })
+    }
+    #[inline(always)]
+    fn gather_pair(table: &[f32], x: Self) -> (Self, Self) {
+        assert!(table.len() >= 2 && table.len() <= 1 << 24);
+        let index = indices(x, table.len() - 2);
+        // SAFETY: every index is in [0, table.len() − 2], so each lane's 8 bytes are two
+        // elements of `table` (loads of 8 bytes need no alignment). Sixteen loads of a pair
+        // each, not two gathers (`F32x8::gather_pair`).
+        avx512!({
+            let base = table.as_ptr();
+            macro_rules! two {
+                ($j:expr) => {
+                    _mm_loadh_pd(
+                        _mm_load_sd(base.add(index[$j] as usize).cast()),
+                        base.add(index[$j + 1] as usize).cast(),
+                    )
+                };
+            }
+            // Lanes 2b and 2b + 1 in block b: (a0 b0 a1 b1 | a2 b2 a3 b3 | …), lanes 0–7 and
+            // 8–15.
+            macro_rules! eight {
+                ($j:expr) => {
+                    _mm512_castpd_ps(_mm512_insertf64x2::<3>(
+                        _mm512_insertf64x2::<2>(
+                            _mm512_insertf64x2::<1>(_mm512_castpd128_pd512(two!($j)), two!($j + 2)),
+                            two!($j + 4),
+                        ),
+                        two!($j + 6),
+                    ))
+                };
+            }
+            let (low, high) = (eight!(0), eight!(8));
+            // Block b: (a_2b a_2b+1 a_2b+8 a_2b+9); its 64-bit halves then in lane order.
+            let a = _mm512_castps_pd(_mm512_shuffle_ps::<0b10_00_10_00>(low, high));
+            let b = _mm512_castps_pd(_mm512_shuffle_ps::<0b11_01_11_01>(low, high));
+            let order = _mm512_set_epi64(7, 5, 3, 1, 6, 4, 2, 0);
+            (
+                F32x16(_mm512_castpd_ps(_mm512_permutexvar_pd(order, a))),
+                F32x16(_mm512_castpd_ps(_mm512_permutexvar_pd(order, b))),
+            )
+        })
+    }
+}
+
+/// The lanes of `x` as indices, whole numbers limited to `[0, last]` (NaN to 0: `max`), exact
+/// in `f32` for `last < 2²⁴`: what the loads of a gather use.
+#[inline(always)]
+fn indices(x: F32x16, last: usize) -> [i32; 16] {
+    let mut index = [0i32; 16];
+    let x = x.clamp(0.0, last as f32);
+    // SAFETY: `index` is 64 bytes, what the unaligned store writes.
+    avx512!(_mm512_storeu_si512(
+        index.as_mut_ptr().cast(),
+        _mm512_cvttps_epi32(x.0)
+    ));
+    index
 }
 
 impl WideLanes for F64x16 {
