@@ -42,6 +42,14 @@ pub fn pair<R: Lanes>(table: &[f32], k: R, t: R) -> R {
     lerp(a, b, t)
 }
 
+/// The bilinear interpolation of `table` from node `k` along two axes: the next node at `k + 1`
+/// (position `s` between them) and at `k + stride` (position `t`).
+#[inline(always)]
+#[must_use]
+pub fn plane<R: Lanes>(table: &[f32], k: R, stride: f32, s: R, t: R) -> R {
+    lerp(pair(table, k, s), pair(table, k + stride, s), t)
+}
+
 /// `1/√π`.
 pub(crate) const FRAC_1_SQRT_PI: f32 = 0.564_189_6;
 

@@ -50,7 +50,7 @@ mod anisotropic_tables;
 mod tables;
 
 use super::material::{Distribution, Fresnel, Masking, Material};
-use super::math::{cell, lerp, pair};
+use super::math::{cell, lerp, pair, plane};
 use crate::lanes::{Lanes, V3};
 use glam::Vec3;
 use std::cell::Cell;
@@ -619,13 +619,6 @@ impl<R: Lanes> Anisotropy<'_, R> {
         );
         lerp(below, above, self.fj)
     }
-}
-
-/// The bilinear interpolation of `table` from node `k` along two axes: the next node at `k + 1`
-/// (position `s` between them) and at `k + stride` (position `t`).
-#[inline(always)]
-fn plane<R: Lanes>(table: &[f32], k: R, stride: f32, s: R, t: R) -> R {
-    lerp(pair(table, k, s), pair(table, k + stride, s), t)
 }
 
 /// The grid coordinate of `m` along the roughness, in `[0, ROUGHNESS_NODES − 1]`.

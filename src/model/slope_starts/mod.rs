@@ -26,7 +26,7 @@
 
 mod table;
 
-use super::math::{cell, lerp, pair};
+use super::math::{cell, plane};
 use crate::lanes::Lanes;
 use std::f32::consts::FRAC_PI_2;
 pub use table::STARTS;
@@ -63,10 +63,5 @@ pub fn start<R: Lanes>(theta: R, u: R) -> R {
     let last_u = (U_NODES - 1) as f32;
     let c = (u + 1.0 - (R::splat(1.0) - u).max(R::splat(0.0)).sqrt()) * 0.5;
     let (j, fx) = cell((c * last_u).clamp(0.0, last_u), U_NODES);
-    let k = i * U_NODES as f32 + j;
-    lerp(
-        pair(&STARTS, k, fx),
-        pair(&STARTS, k + U_NODES as f32, fx),
-        fy,
-    )
+    plane(&STARTS, i * U_NODES as f32 + j, U_NODES as f32, fx, fy)
 }
