@@ -10,8 +10,9 @@
 mod support;
 
 use cook_torrance::batch::kernel::{self, Directions, Isa, Values};
+use cook_torrance::batch::single;
 use cook_torrance::model::math::{EXP_FLUSH, exp, ln, ln_1p};
-use cook_torrance::model::{self, Flags, Material};
+use cook_torrance::model::{self, Distribution, Flags, Form, Material, Multiscatter};
 use glam::Vec3;
 use support::cases::{Case, random_material};
 use support::reference as r;
@@ -131,6 +132,72 @@ fn the_portable_path_equals_the_scalar_model_bit_for_bit() {
                     want.to_array().map(f32::to_bits),
                     "{m:?} element {i}"
                 );
+            }
+        }
+    }
+}
+
+/// The per-call functions run the one-lane model compiled for the active path
+/// (`batch::single`: AVX2 + FMA on the vector paths): the same operations, unfused, so the same
+/// bits as the baseline build of the test — with and without a tangent, anisotropic and
+/// compensated materials among them, for values, samples and densities.
+#[test]
+fn one_element_on_the_active_path_equals_the_scalar_model_bit_for_bit() {
+    let mut rng = Rng::new(43);
+    let count = 701;
+    let (n, l, v) = directions(&mut rng, count);
+    let bits = |w: Vec3| w.to_array().map(f32::to_bits);
+    for base in materials() {
+        let compensable =
+            base.form == Form::Physical && base.distribution != Distribution::BlinnPhong;
+        // Anisotropy is defined for Beckmann and GGX.
+        let anisotropic = Material {
+            roughness_y: if base.distribution == Distribution::BlinnPhong {
+                0.0
+            } else {
+                base.roughness * 3.0
+            },
+            multiscatter: if compensable {
+                Multiscatter::Lobe
+            } else {
+                Multiscatter::None
+            },
+            ..base
+        };
+        for (m, tangent) in [(base, false), (anisotropic, true)] {
+            for i in (0..count).filter(|i| !INVALID.contains(i)) {
+                let t = tangent.then(|| n[i].cross(v[i]) + l[i]);
+                if t.is_some_and(|t| !model::Azimuths::is_valid_tangent(n[i], t)) {
+                    continue;
+                }
+                let u = [0; 3].map(|_| rng.uniform() as f32);
+                let (value, sample, pdf) = match t {
+                    None => (
+                        model::eval(&m, n[i], l[i], v[i]),
+                        model::sample(&m, n[i], v[i], u),
+                        model::pdf(&m, n[i], l[i], v[i]),
+                    ),
+                    Some(t) => (
+                        model::eval_tangent(&m, n[i], t, l[i], v[i]),
+                        model::sample_tangent(&m, n[i], t, v[i], u),
+                        model::pdf_tangent(&m, n[i], t, l[i], v[i]),
+                    ),
+                };
+                let got = single::eval_terms(&m, n[i], t, l[i], v[i]).total();
+                assert_eq!(bits(got), bits(value), "{m:?} element {i}: value");
+                let s = single::sample(&m, n[i], t, v[i], u);
+                assert_eq!(
+                    (bits(s.l), bits(s.weight), s.pdf.to_bits(), s.lobe),
+                    (
+                        bits(sample.l),
+                        bits(sample.weight),
+                        sample.pdf.to_bits(),
+                        sample.lobe
+                    ),
+                    "{m:?} element {i}: sample"
+                );
+                let p = single::pdf(&m, n[i], t, l[i], v[i]);
+                assert_eq!(p.to_bits(), pdf.to_bits(), "{m:?} element {i}: pdf");
             }
         }
     }

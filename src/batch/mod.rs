@@ -4,11 +4,13 @@
 //!
 //! An element whose `n`, `l` or `v` is zero or not finite gets `(0, 0, 0)`; the others are still
 //! evaluated, and the first bad element is reported. The work is done by the vectorized
-//! [`kernel`], on the instruction set chosen at run time; nothing allocates.
+//! [`kernel`], on the instruction set chosen at run time; nothing allocates. The per-call
+//! functions run one element on that instruction set too ([`single`]).
 
 mod hits;
 pub mod kernel;
 mod sample;
+pub mod single;
 
 pub use hits::{Hits, InvalidHits, Stream, eval_hits, pdf_hits, sample_hits};
 pub use sample::{pdf_aos, sample_aos};

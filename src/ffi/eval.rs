@@ -10,43 +10,30 @@ use super::types::{
     cook_torrance_terms, cook_torrance_vec3, cook_torrance_vec3_soa,
 };
 use crate::batch::{self, RgbSlicesMut, Vec3Slices};
-use crate::model::{self, Azimuths, Geometry, Material};
+use crate::model::{Material, Terms};
 use glam::Vec3;
 use std::os::raw::c_float;
 
-/// The geometry of one call, or the failure naming the first bad direction.
-fn geometry(
+/// The factors of one call (`t`: the tangent of the `_tangent` functions), or the failure
+/// naming the first bad vector.
+fn evaluate(
     m: &Material,
     n: cook_torrance_vec3,
+    t: Option<cook_torrance_vec3>,
     l: cook_torrance_vec3,
     v: cook_torrance_vec3,
-) -> Result<Geometry, Failure> {
+) -> Result<Terms, Failure> {
     check_directions(&[("n", n), ("l", l), ("v", v)])?;
-    Ok(Geometry::from_directions(
+    if let Some(t) = t {
+        check_tangent(n, t)?;
+    }
+    let t = t.map(Vec3::from);
+    Ok(batch::single::eval_terms(
+        m,
         n.into(),
+        t,
         l.into(),
         v.into(),
-        m.two_sided(),
-    ))
-}
-
-/// The geometry of one call with a tangent, or the failure naming the first bad vector.
-fn geometry_tangent(
-    m: &Material,
-    n: cook_torrance_vec3,
-    t: cook_torrance_vec3,
-    l: cook_torrance_vec3,
-    v: cook_torrance_vec3,
-) -> Result<(Geometry, Azimuths), Failure> {
-    check_directions(&[("n", n), ("l", l), ("v", v)])?;
-    check_tangent(n, t)?;
-    let w = |w: cook_torrance_vec3| Vec3::from(w).into();
-    Ok(Geometry::with_tangent_lanes(
-        w(n),
-        w(t),
-        w(l),
-        w(v),
-        m.two_sided(),
     ))
 }
 
@@ -80,7 +67,7 @@ pub unsafe extern "C" fn cook_torrance_eval(
             "cook_torrance_eval_tangent",
         )?;
         let out = try_out!(out);
-        let rgb = model::eval_geometry(m, &geometry(m, n, l, v)?, None).total();
+        let rgb = evaluate(m, n, None, l, v)?.total();
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(rgb.into()) };
         Ok(())
@@ -109,7 +96,7 @@ pub unsafe extern "C" fn cook_torrance_eval_terms(
             "cook_torrance_eval_terms_tangent",
         )?;
         let out = try_out!(out);
-        let terms = model::eval_geometry(m, &geometry(m, n, l, v)?, None);
+        let terms = evaluate(m, n, None, l, v)?;
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(terms.into()) };
         Ok(())
@@ -140,8 +127,7 @@ pub unsafe extern "C" fn cook_torrance_eval_tangent(
     ffi_boundary!("cook_torrance_eval_tangent", {
         let m = material(try_ref!(m), Place::Single("m"))?;
         let out = try_out!(out);
-        let (geometry, azimuths) = geometry_tangent(m, n, t, l, v)?;
-        let rgb = model::eval_geometry(m, &geometry, Some(&azimuths)).total();
+        let rgb = evaluate(m, n, Some(t), l, v)?.total();
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(rgb.into()) };
         Ok(())
@@ -166,8 +152,7 @@ pub unsafe extern "C" fn cook_torrance_eval_terms_tangent(
     ffi_boundary!("cook_torrance_eval_terms_tangent", {
         let m = material(try_ref!(m), Place::Single("m"))?;
         let out = try_out!(out);
-        let (geometry, azimuths) = geometry_tangent(m, n, t, l, v)?;
-        let terms = model::eval_geometry(m, &geometry, Some(&azimuths));
+        let terms = evaluate(m, n, Some(t), l, v)?;
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(terms.into()) };
         Ok(())

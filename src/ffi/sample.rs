@@ -57,7 +57,7 @@ pub unsafe extern "C" fn cook_torrance_sample(
         )?;
         let out = try_out!(out);
         let u = check_sample_inputs(n, None, v, [u0, u1, u2])?;
-        let s = model::sample(m, n.into(), v.into(), u);
+        let s = batch::single::sample(m, n.into(), None, v.into(), u);
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(s.into()) };
         Ok(())
@@ -86,7 +86,7 @@ pub unsafe extern "C" fn cook_torrance_pdf(
         let m = isotropic_material(try_ref!(m), Place::Single("m"), "cook_torrance_pdf_tangent")?;
         let out = try_out!(out);
         check_directions(&[("n", n), ("l", l), ("v", v)])?;
-        let p = model::pdf(m, n.into(), l.into(), v.into());
+        let p = batch::single::pdf(m, n.into(), None, l.into(), v.into());
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(p) };
         Ok(())
@@ -122,7 +122,7 @@ pub unsafe extern "C" fn cook_torrance_sample_tangent(
         let m = material(try_ref!(m), Place::Single("m"))?;
         let out = try_out!(out);
         let u = check_sample_inputs(n, Some(t), v, [u0, u1, u2])?;
-        let s = model::sample_tangent(m, n.into(), t.into(), v.into(), u);
+        let s = batch::single::sample(m, n.into(), Some(t.into()), v.into(), u);
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(s.into()) };
         Ok(())
@@ -152,7 +152,7 @@ pub unsafe extern "C" fn cook_torrance_pdf_tangent(
         let out = try_out!(out);
         check_directions(&[("n", n), ("l", l), ("v", v)])?;
         check_tangent(n, t)?;
-        let p = model::pdf_tangent(m, n.into(), t.into(), l.into(), v.into());
+        let p = batch::single::pdf(m, n.into(), Some(t.into()), l.into(), v.into());
         // SAFETY: checked non-NULL and aligned; writable by the caller's promise.
         unsafe { out.write(p) };
         Ok(())

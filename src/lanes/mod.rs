@@ -45,6 +45,10 @@ pub trait Lanes:
     + Sub<f32, Output = Self>
     + Mul<f32, Output = Self>
 {
+    /// Whether this is one lane (`f32`: the per-call functions and the portable kernel), whose
+    /// evaluations wait on the length of each chain of dependent operations, where vectors are
+    /// bound by the number of operations ([`polynomial_in_pairs`] chooses its scheme by it).
+    const ONE_LANE: bool = false;
     /// One boolean per lane.
     type Mask: Mask;
     /// The `f64` lanes of the same count.
@@ -213,6 +217,16 @@ pub trait WideLanes:
         r * (half_x * r).neg_mul_add(r, three_halves)
     }
 
+    /// `1/x` for a normal `x > 0`, within 5e-16 relative: the square of
+    /// [`WideLanes::recip_sqrt`] on vectors (no division); one lane ([`f64`]) divides, which is
+    /// shorter in latency (a division, not a square root, a division and a product).
+    #[inline(always)]
+    #[must_use]
+    fn recip(self) -> Self {
+        let r = self.recip_sqrt();
+        r * r
+    }
+
     /// `x` limited to `[lo, hi]`.
     #[inline(always)]
     #[must_use]
@@ -378,6 +392,33 @@ pub fn polynomial<R: Lanes, const N: usize>(x: R, c: [f32; N]) -> R {
     let mut acc = R::splat(c[N - 1]);
     for &coefficient in c[..N - 1].iter().rev() {
         acc = acc.mul_add(x, R::splat(coefficient));
+    }
+    acc
+}
+
+/// [`polynomial`] with a shorter chain for one lane ([`Lanes::ONE_LANE`]): Horner's rule in
+/// `x²` over the pairs `c₂ₖ + c₂ₖ₊₁x` (Estrin's first step), computed independently of each
+/// other, `N/2 + 1` dependent steps instead of `N − 1` for one more product and multiply–add
+/// (which vectors, bound by the number of operations, keep Horner's rule for). It rounds the
+/// pairs apart, about an ulp more than Horner's rule where the sum is near its first pair
+/// (`e^r`'s); not for series that must keep their last bit.
+#[inline(always)]
+#[must_use]
+pub fn polynomial_in_pairs<R: Lanes, const N: usize>(x: R, c: [f32; N]) -> R {
+    if !R::ONE_LANE || N < 4 {
+        return polynomial(x, c);
+    }
+    let x2 = x * x;
+    // The highest pair, or the highest coefficient alone when N is odd.
+    let mut k = N - 2 + N % 2;
+    let mut acc = if N % 2 == 1 {
+        R::splat(c[k])
+    } else {
+        R::splat(c[k + 1]).mul_add(x, R::splat(c[k]))
+    };
+    while k >= 2 {
+        k -= 2;
+        acc = acc.mul_add(x2, R::splat(c[k + 1]).mul_add(x, R::splat(c[k])));
     }
     acc
 }

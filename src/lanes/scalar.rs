@@ -4,6 +4,7 @@ use super::{Lanes, Memory, V3, WideLanes};
 use glam::Vec3;
 
 impl Lanes for f32 {
+    const ONE_LANE: bool = true;
     type Mask = bool;
     type Wide = f64;
 
@@ -112,7 +113,13 @@ impl WideLanes for f64 {
     }
     #[inline(always)]
     fn recip_sqrt(self) -> Self {
-        1.0 / self.sqrt()
+        // √x · (1/x): the square root and the division side by side, not one after the other
+        // (x is a square of f32 numbers, or floored: 1/x neither overflows nor underflows).
+        self.sqrt() * (1.0 / self)
+    }
+    #[inline(always)]
+    fn recip(self) -> Self {
+        1.0 / self
     }
     #[inline(always)]
     fn recip_sqrt_estimate(self) -> Self {

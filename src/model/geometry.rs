@@ -161,8 +161,7 @@ impl<R: Lanes> Geometry<R> {
         let cos_theta_lv = dot(l, v) * r_lv;
         let sin2_theta_lv = length_squared(l.cross(v)) * (r_lv * r_lv);
         let one_minus_lv = splat(1.0) - cos_theta_lv;
-        // 1/(1 − l̂·v̂) as the square of a reciprocal square root: no division.
-        let recip_one_minus_lv = sqr64(one_minus_lv.max(splat(1.0)).recip_sqrt());
+        let recip_one_minus_lv = one_minus_lv.max(splat(1.0)).recip();
         let h_h = R::Wide::select(
             cos_theta_lv.lt(splat(0.0)),
             sin2_theta_lv * 2.0 * recip_one_minus_lv,
@@ -318,9 +317,9 @@ fn azimuths<W: WideLanes>([i, o, m]: [(W, W); 3]) -> [[W::Narrow; 2]; 3] {
     // sets.)
     let (i, o, m) = (squares(i), squares(o), squares(m));
     let (a, b, c) = (floored_sum(i), floored_sum(o), floored_sum(m));
-    // One reciprocal for the three, 1/a = bc/(abc), as the square of a reciprocal square root
-    // (no division); each r² is in [1e-100, 4], so the product stays normal.
-    let recip_abc = sqr64((a * b * c).recip_sqrt());
+    // One reciprocal for the three, 1/a = bc/(abc); each r² is in [1e-100, 4], so the
+    // product stays normal.
+    let recip_abc = (a * b * c).recip();
     [
         azimuth(i, a, recip_abc * (b * c)),
         azimuth(o, b, recip_abc * (a * c)),
@@ -417,12 +416,6 @@ pub(crate) fn tangent_axis<R: Lanes>(n: V3<R>, t: V3<R>) -> V3<R> {
     let along = dot(n, t);
     let x = V3::new(t.x - n.x * along, t.y - n.y * along, t.z - n.z * along);
     narrow(scale(x, length_squared(x).recip_sqrt()))
-}
-
-/// `x²` in f64.
-#[inline(always)]
-fn sqr64<W: WideLanes>(x: W) -> W {
-    x * x
 }
 
 /// `a·b` for vectors whose component products are exact in f64 (products of f32 numbers),

@@ -262,23 +262,46 @@ impl Material {
     #[inline]
     #[must_use]
     pub fn is_in_range(&self) -> bool {
+        // Every check is `x > above`, `x >= from` and `x <= to`, false for NaN: sixteen
+        // numbers against three rows of bounds, a few vector comparisons. (`x > 0` stays a
+        // comparison with 0, not `x >= ` the smallest subnormal, which a caller's
+        // denormals-are-zero mode would turn into `x >= 0`.)
         const INF: f32 = f32::INFINITY;
-        let positive = |x: f32| (x > 0.0) & (x < INF);
-        let non_negative = |x: f32| (0.0..INF).contains(&x);
-        let all = |w: Vec3, ok: fn(f32) -> bool| ok(w.x) & ok(w.y) & ok(w.z);
-        let roughness2 = if self.weight2 > 0.0 {
-            positive(self.roughness2)
-        } else {
-            self.roughness2.abs() < INF
-        };
-        positive(self.roughness)
-            & roughness2
-            & (0.0..=1.0).contains(&self.weight2)
-            & all(self.diffuse, non_negative)
-            & all(self.specular, non_negative)
-            & all(self.eta, positive)
-            & all(self.k, non_negative)
-            & non_negative(self.roughness_y)
+        let (d, s, eta, k) = (self.diffuse, self.specular, self.eta, self.k);
+        let values = [
+            self.roughness,
+            self.roughness2,
+            self.weight2,
+            d.x,
+            d.y,
+            d.z,
+            s.x,
+            s.y,
+            s.z,
+            eta.x,
+            eta.y,
+            eta.z,
+            k.x,
+            k.y,
+            k.z,
+            self.roughness_y,
+        ];
+        // Positive: roughness, eta, and roughness2 when the second lobe is on (else any
+        // finite number); every other number non-negative, weight2 at most 1.
+        let second = self.weight2 > 0.0;
+        let mut above = [-INF; 16];
+        for i in [0, 9, 10, 11] {
+            above[i] = 0.0;
+        }
+        let mut from = [0.0; 16];
+        (above[1], from[1]) = if second { (0.0, 0.0) } else { (-INF, f32::MIN) };
+        let mut to = [f32::MAX; 16];
+        to[2] = 1.0;
+        let mut in_range = true;
+        for (((&x, &above), &from), &to) in values.iter().zip(&above).zip(&from).zip(&to) {
+            in_range &= (x > above) & (x >= from) & (x <= to);
+        }
+        in_range
             & !(self.distribution == Distribution::BlinnPhong && self.is_anisotropic())
             & self.has_valid_compensation()
     }

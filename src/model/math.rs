@@ -1,6 +1,6 @@
 //! Small numerical helpers that keep the formulas one line long.
 
-use crate::lanes::{Lanes, Memory, polynomial};
+use crate::lanes::{Lanes, Memory, polynomial, polynomial_in_pairs};
 
 /// `x²`.
 #[inline(always)]
@@ -64,7 +64,8 @@ pub(crate) const FRAC_1_SQRT_PI: f32 = 0.564_189_6;
 #[must_use]
 pub fn erfcx<R: Lanes>(x: R) -> R {
     let t = (x * 0.5 + 1.0).recip();
-    let p = polynomial(
+    // (The exponent's error is absolute, the same order in either scheme.)
+    let p = polynomial_in_pairs(
         t,
         [
             -1.265_512_2,
@@ -101,7 +102,8 @@ pub fn exp<R: Lanes>(x: R) -> R {
     const ROUND: f32 = 12_582_912.0;
     let n = x.mul_add(R::splat(std::f32::consts::LOG2_E), R::splat(ROUND)) - ROUND;
     let r = x - n * LN2_HI - n * LN2_LO;
-    let p = polynomial(
+    // (A chain of 5 steps in place of 7 for one lane.)
+    let p = polynomial_in_pairs(
         r,
         [
             1.0,

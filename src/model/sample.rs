@@ -167,6 +167,7 @@ fn half_vector_pdf<R: Lanes>(material: &Material, slopes: &Slopes<R>, g: &Geomet
 
 /// The solid-angle density with which [`sample`] returns `l` for view direction `v` and normal
 /// `n` (any lengths, any frame). Zero below the surface and for zero or non-finite vectors.
+#[inline(always)]
 #[must_use]
 pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
     match Geometry::new(n, l, v, material.two_sided()) {
@@ -177,6 +178,7 @@ pub fn pdf(material: &Material, n: Vec3, l: Vec3, v: Vec3) -> f32 {
 
 /// The density with which [`sample_tangent`] returns `l`: [`pdf`] in the frame of the tangent
 /// `t`. Zero also for `t` parallel to `n`.
+#[inline(always)]
 #[must_use]
 pub fn pdf_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> f32 {
     match Geometry::with_tangent(n, t, l, v, material.two_sided()) {
@@ -186,6 +188,7 @@ pub fn pdf_tangent(material: &Material, n: Vec3, t: Vec3, l: Vec3, v: Vec3) -> f
 }
 
 /// [`pdf_lanes`] of one geometry with the material's own parameters.
+#[inline(always)]
 fn pdf_of(material: &Material, g: &Geometry, azimuths: Option<&Azimuths>) -> f32 {
     let shared = &Shared::of(material);
     pdf_lanes(material, &Params::of(material), g, azimuths, shared)
@@ -246,6 +249,7 @@ fn pdf_with<R: Lanes>(
 /// fails: `pdf` and `weight` are zero (and `l` is the unit normal). Otherwise `pdf` is
 /// [`pdf`]`(material, n, l, v)` and `weight` is [`eval`](super::eval())`(material, n, l, v) /
 /// pdf`, at the caller's own `n` and `v`: the two agree for any lengths.
+#[inline(always)]
 #[must_use]
 pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     sample_in_frame(material, n, None, v, u)
@@ -254,12 +258,14 @@ pub fn sample(material: &Material, n: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
 /// [`sample`] in the frame of the tangent `t` (any vector not parallel to `n`), which fixes the
 /// sampling frame even for an isotropic material: `pdf` is [`pdf_tangent`] and `weight`
 /// [`eval_tangent`](super::eval_tangent)` / pdf`. A zero, non-finite or parallel `t` fails.
+#[inline(always)]
 #[must_use]
 pub fn sample_tangent(material: &Material, n: Vec3, t: Vec3, v: Vec3, u: [f32; 3]) -> Sample {
     sample_in_frame(material, n, Some(t), v, u)
 }
 
 /// [`sample`] with the tangent `t`, or in a frame of `n`'s own without.
+#[inline(always)]
 fn sample_in_frame(material: &Material, n: Vec3, t: Option<Vec3>, v: Vec3, u: [f32; 3]) -> Sample {
     let valid_tangent = t.is_none_or(|t| is_valid_direction(t) && Azimuths::is_valid_tangent(n, t));
     if !(is_valid_direction(n) && is_valid_direction(v) && valid_tangent) {
