@@ -1,6 +1,7 @@
 //! One element at a time, for the per-call functions, on the fastest instruction set the CPU
 //! has: the model's one-lane code compiled once more with AVX2 and FMA enabled, chosen as the
-//! kernels are ([`kernel::active`]; `COOK_TORRANCE_ISA=portable` keeps the baseline build).
+//! kernels are ([`active`](super::kernel::active); `COOK_TORRANCE_ISA=portable` keeps the
+//! baseline build).
 //!
 //! The one-lane type multiplies and adds apart (`Lanes::mul_add` is unfused on `f32` and
 //! `f64`), and the compiler contracts nothing, so both builds run the same operations and give
@@ -10,7 +11,6 @@
 //! evaluation, a few hundred instructions with little to overlap, runs at the rate the
 //! processor retires them (README, Performance).
 
-use super::kernel::{self, Isa};
 use crate::model::{self, Geometry, Material, Sample, Terms};
 use glam::Vec3;
 
@@ -32,7 +32,7 @@ macro_rules! on_fastest_isa {
                 $body($($arg),*)
             }
             #[cfg(target_arch = "x86_64")]
-            if kernel::active() != Isa::Portable {
+            if super::kernel::active() != super::kernel::Isa::Portable {
                 // SAFETY: every path but the portable one runs on CPUs with AVX2 and FMA
                 // (`Isa::is_supported`).
                 return unsafe { avx2($($arg),*) };

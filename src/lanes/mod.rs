@@ -204,7 +204,7 @@ pub trait WideLanes:
     /// multiplications only (f64 division and square root vectorize at a fraction of the
     /// speed of multiplications): one third-order step (`r(1 + e/2 + 3e²/8)`, `e = 1 − x r²`)
     /// brings the estimate's 0.07 to 2e-4, two Newton steps to 3e-8 and then 1.2e-15. One lane
-    /// ([`f64`]) divides by the square root instead, which is shorter in latency.
+    /// ([`f64`]) multiplies `√x` by `1/x` instead, the two side by side: shorter in latency.
     #[inline(always)]
     #[must_use]
     fn recip_sqrt(self) -> Self {
