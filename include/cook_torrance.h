@@ -841,8 +841,9 @@ cook_torrance_status cook_torrance_sample_batch(const struct cook_torrance_mater
  *
  * # Safety
  * `materials` is NULL or points to `material_count` readable materials, `hits` is NULL or
- * readable, each given stream holds `count` readable values at its stride, `out` is NULL or
- * holds `count` writable values; nothing is written by another thread during the call.
+ * readable, each given stream holds `count` values at its stride and its bytes, from `data` to
+ * the end of the last value, are readable, `out` is NULL or holds `count` writable values;
+ * nothing is written by another thread during the call.
  */
 COOK_TORRANCE_NODISCARD
 cook_torrance_status cook_torrance_eval_hits(const struct cook_torrance_material *materials,

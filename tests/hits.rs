@@ -1322,3 +1322,173 @@ proptest! {
         check_random_streams(seed, count, layouts, spoil, ids);
     }
 }
+
+/// Anonymous memory holding one stream whose last value ends where a page that faults when
+/// touched begins: a read beyond the stream's bytes (from `data` to the end of the last value)
+/// crashes the test.
+struct Guarded {
+    mapping: *mut c_void,
+    len: usize,
+    data: *const u8,
+    stride: usize,
+}
+
+impl Guarded {
+    /// `values` laid out `stride` bytes apart (stride 0: the first value alone).
+    fn new<T: Copy>(values: &[T], stride: usize) -> Self {
+        // SAFETY: sysconf has no preconditions.
+        let page = usize::try_from(unsafe { libc::sysconf(libc::_SC_PAGESIZE) }).unwrap();
+        let span = (values.len() - 1) * stride + size_of::<T>();
+        let len = (span.div_ceil(page) + 1) * page;
+        // SAFETY: a new private anonymous mapping, then the protection of its last page.
+        let mapping = unsafe {
+            libc::mmap(
+                null_mut(),
+                len,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            )
+        };
+        assert_ne!(mapping, libc::MAP_FAILED);
+        let guard = unsafe { mapping.cast::<u8>().add(len - page) };
+        assert_eq!(
+            unsafe { libc::mprotect(guard.cast(), page, libc::PROT_NONE) },
+            0
+        );
+        let data = unsafe { guard.sub(span) };
+        let written = if stride == 0 { 1 } else { values.len() };
+        for (i, value) in values.iter().take(written).enumerate() {
+            // SAFETY: value i spans data + i·stride .. + size, within the writable pages.
+            unsafe { data.add(i * stride).cast::<T>().write_unaligned(*value) };
+        }
+        Self {
+            mapping,
+            len,
+            data,
+            stride,
+        }
+    }
+
+    fn stream(&self) -> cook_torrance_stream {
+        stream(self.data, self.stride)
+    }
+}
+
+impl Drop for Guarded {
+    fn drop(&mut self) {
+        // SAFETY: the mapping of `new`, unmapped once.
+        assert_eq!(unsafe { libc::munmap(self.mapping, self.len) }, 0);
+    }
+}
+
+/// What eval_hits, pdf_hits and sample_hits give for `hits`.
+fn all_three(
+    materials: &[cook_torrance_material],
+    hits: &cook_torrance_hits,
+    count: usize,
+) -> [(S, Vec<u32>); 3] {
+    let (s, value) = eval_hits(materials, hits, count);
+    let mut pdf = vec![-1.0f32; count];
+    let mut samples = vec![cook_torrance_sample_result::default(); count];
+    let (p, q) = unsafe {
+        (
+            cook_torrance_pdf_hits(
+                materials.as_ptr(),
+                materials.len(),
+                hits,
+                pdf.as_mut_ptr(),
+                count,
+            ),
+            cook_torrance_sample_hits(
+                materials.as_ptr(),
+                materials.len(),
+                hits,
+                samples.as_mut_ptr(),
+                count,
+            ),
+        )
+    };
+    let sample_bits = samples
+        .iter()
+        .flat_map(|x| {
+            [
+                x.l.x, x.l.y, x.l.z, x.weight.r, x.weight.g, x.weight.b, x.pdf,
+            ]
+            .map(f32::to_bits)
+            .into_iter()
+            .chain([x.lobe])
+        })
+        .collect();
+    [
+        (s, bits(&value).concat()),
+        (p, pdf.iter().map(|x| x.to_bits()).collect()),
+        (q, sample_bits),
+    ]
+}
+
+#[test]
+fn streams_are_read_within_their_bytes_only() {
+    // The readers load a vector with the four bytes after it where those are the stream's: each
+    // stream here ends at a page that faults, and the results equal those of plain arrays.
+    let mut rng = Rng::new(31);
+    let given = Given {
+        t: true,
+        ids: true,
+        params: true,
+    };
+    // Counts with tails of every length, one beyond a window of 2048; strides of the values'
+    // size (adjacent), of records, and 0.
+    for (count, extra) in [(301, 0), (300, 4), (2500, 28), (37, 60), (64, 0)] {
+        let (materials, mut records) = valid_case(&mut rng, given, count);
+        for ids in ["random", "sorted", "one"] {
+            match ids {
+                "sorted" => records.sort_by_key(|r| r.material_id),
+                "one" => {
+                    let id = records[count - 1].material_id;
+                    records.iter_mut().for_each(|r| r.material_id = id);
+                }
+                _ => {}
+            }
+            let arrays = Arrays::of(&records);
+            let expected = all_three(&materials, &arrays.streams(given), count);
+            let first = all_three(&materials, &Arrays::of(&records[..1]).streams(given), 1);
+            for stride_zero in [false, true] {
+                let stride = |size: usize| if stride_zero { 0 } else { size + extra };
+                let g = |values: &[Vec3]| Guarded::new(values, stride(12));
+                let streams = (
+                    [&arrays.n, &arrays.t, &arrays.l, &arrays.v].map(|values| g(values)),
+                    [&arrays.diffuse, &arrays.specular].map(|values| g(values)),
+                    Guarded::new(&arrays.ids, stride(4)),
+                    [&arrays.roughness, &arrays.roughness_y]
+                        .map(|values| Guarded::new(values, stride(4))),
+                    Guarded::new(&arrays.u, stride(12)),
+                );
+                let ([n, t, l, v], [diffuse, specular], id, [roughness, roughness_y], u) = &streams;
+                let hits = cook_torrance_hits {
+                    n: n.stream(),
+                    t: t.stream(),
+                    l: l.stream(),
+                    v: v.stream(),
+                    material_id: id.stream(),
+                    roughness: roughness.stream(),
+                    roughness_y: roughness_y.stream(),
+                    diffuse: diffuse.stream(),
+                    specular: specular.stream(),
+                    u: u.stream(),
+                };
+                let got = all_three(&materials, &hits, count);
+                if stride_zero {
+                    // Every element is element 0: its results, repeated.
+                    for ((s, values), (s0, one)) in got.iter().zip(&first) {
+                        assert_eq!(s, s0, "{count} {extra} {ids}");
+                        assert!(values.chunks(one.len()).all(|c| c == one.as_slice()));
+                    }
+                } else {
+                    assert!(got == expected, "{count} {extra} {ids}");
+                }
+            }
+        }
+    }
+}

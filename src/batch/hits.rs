@@ -12,9 +12,11 @@
 //! kernels; the density is computed element by element. Nothing allocates.
 //!
 //! The reader and the scatter use AVX2 loads and stores: a run in order whose stream's elements
-//! are adjacent (a stride of the element's size) is transposed a vector at a time, and one in
-//! order of another stride (fields of hit records) is loaded lane by lane straight into vector
-//! registers; a parameter that is not streamed gets no column (the kernel takes the material's).
+//! are adjacent (a stride of the element's size) is transposed a vector at a time; the vectors
+//! of another stride (fields of hit records) or of a grouped run are read a row at a time with
+//! the four bytes after each where those are still the stream's ([`Memory::load_rows`]), the
+//! floats alone where they are not; a parameter that is not streamed gets no column (the kernel
+//! takes the material's).
 
 use super::kernel::{self, CHUNK, Column, Op, Packet, PacketKernel, Streamed};
 use super::{group_by_id, grouped_runs, has_long_runs};
@@ -41,7 +43,9 @@ impl<'a, T: Copy> Stream<'a, T> {
     ///
     /// # Safety
     /// For every `i < count`, `data + i · stride` points to a readable, aligned `T` holding a
-    /// valid value of the type, which nothing writes during `'a`.
+    /// valid value of the type; the stream's bytes `[data, data + (count − 1) · stride +
+    /// size_of::<T>())` are readable (the readers load a 12-byte vector with the four bytes
+    /// after it where those are the stream's), and nothing writes them during `'a`.
     #[must_use]
     pub unsafe fn new(data: *const T, stride: usize, count: usize) -> Self {
         Self {
@@ -55,8 +59,8 @@ impl<'a, T: Copy> Stream<'a, T> {
     /// The stream of the elements of `values`, adjacent.
     #[must_use]
     pub fn of(values: &'a [T]) -> Self {
-        // SAFETY: the elements of a slice are readable, aligned and valid, and the shared
-        // borrow keeps them from being written during 'a.
+        // SAFETY: the elements of a slice are readable, aligned and valid, its bytes are
+        // readable, and the shared borrow keeps them from being written during 'a.
         unsafe { Self::new(values.as_ptr(), size_of::<T>(), values.len()) }
     }
 
@@ -607,7 +611,8 @@ where
             None
         };
         let id_at = |k: usize| match mixed {
-            Some(_) => ids[usize::from(order[k])],
+            Some(_) if grouped => ids[usize::from(order[k])],
+            Some(_) => ids[k],
             None => ids[0],
         };
         // Element k of the window, through the per-call function.
@@ -840,11 +845,37 @@ trait RowsOf<T> {
     /// The number of rows.
     fn len(&self) -> usize;
 
+    /// The address of the element of row `j`.
+    ///
+    /// # Safety
+    /// `j` is below [`RowsOf::len`].
+    unsafe fn address(&self, j: usize) -> *const T;
+
+    /// Whether the four bytes after every row's element are bytes of the stream (the run does
+    /// not reach its last element, and the stride is not 0), which [`Stream::new`] has readable.
+    fn padded(&self) -> bool;
+
     /// The element of row `j`.
     ///
     /// # Safety
     /// `j` is below [`RowsOf::len`].
-    unsafe fn row(&self, j: usize) -> T;
+    #[inline(always)]
+    unsafe fn row(&self, j: usize) -> T {
+        // SAFETY: `address` is that of an element, readable, aligned and valid (`Stream::new`).
+        unsafe { self.address(j).read() }
+    }
+}
+
+impl<T> Stream<'_, T> {
+    /// Whether the four bytes after each element of a run that ends (one past its largest
+    /// element) at `end` lie within `[data, data + (count − 1) · stride + size_of::<T>())`.
+    #[inline(always)]
+    fn padded_below(&self, end: usize) -> bool {
+        // The four bytes after element i end at i · stride + size + 4, within the stream's
+        // bytes (which end at (count − 1) · stride + size) for i < count − 1 and a stride of at
+        // least 4 (aligned elements of 4 bytes: any stride but 0).
+        self.stride >= 4 && end < self.count
+    }
 }
 
 /// The elements `first..first + len` of a stream ([`Stream::in_order`]).
@@ -861,10 +892,20 @@ impl<T: Copy> RowsOf<T> for InOrder<'_, T> {
     }
 
     #[inline(always)]
-    unsafe fn row(&self, j: usize) -> T {
+    unsafe fn address(&self, j: usize) -> *const T {
         // SAFETY: `first + j < first + len = run.end`, which `Stream::in_order` checked to be
-        // within the count.
-        unsafe { self.stream.get_unchecked(self.first + j) }
+        // within the count, so the offset is that of an element.
+        unsafe {
+            self.stream
+                .data
+                .add((self.first + j) * self.stream.stride)
+                .cast()
+        }
+    }
+
+    #[inline(always)]
+    fn padded(&self) -> bool {
+        self.stream.padded_below(self.first + self.len)
     }
 }
 
@@ -881,30 +922,45 @@ impl<T: Copy> RowsOf<T> for Indexed<'_, '_, T> {
     }
 
     #[inline(always)]
-    unsafe fn row(&self, j: usize) -> T {
+    unsafe fn address(&self, j: usize) -> *const T {
         // SAFETY: `j` is below the rows' length, and `start + rows[j] < run.end` (`Run::new`),
-        // which `Stream::indexed` checked to be within the count.
+        // which `Stream::indexed` checked to be within the count, so the offset is that of an
+        // element.
         unsafe {
             let k = *self.run.rows.get_unchecked(j);
-            self.stream.get_unchecked(self.run.start + usize::from(k))
+            let i = self.run.start + usize::from(k);
+            self.stream.data.add(i * self.stream.stride).cast()
         }
+    }
+
+    #[inline(always)]
+    fn padded(&self) -> bool {
+        self.stream.padded_below(self.run.end)
     }
 }
 
-/// Rows `0..` of `columns`: the elements of `rows`, a vector of `R` at a time (each lane
-/// loaded straight into its register).
+/// Rows `0..` of `columns`: the elements of `rows`, a vector of `R` at a time, read with
+/// the four bytes after each (one 16-byte load, [`Memory::load_rows`]) where they are the
+/// stream's, else a float at a time straight into its lane.
 #[inline(always)]
 fn gather_vectors<R: Memory>(columns: &mut [Column; 3], rows: &impl RowsOf<Vec3>) {
     let len = rows.len();
     let whole = len - len % R::LANES;
-    // SAFETY (every `row` below): `from_fn` asks for lanes `k < R::LANES`, and
-    // `start + R::LANES <= whole <= len`; the tail's `j` is below `len`.
+    let padded = rows.padded();
+    // SAFETY (every `address` and `row`): `load_rows` and `from_fn` ask for lanes
+    // `k < R::LANES`, and `start + R::LANES <= whole <= len`; the tail's `j` is below `len`.
+    // `load_rows` reads each row's vector and four bytes of the stream after it (`padded`),
+    // readable and not written during the call (`Stream::new`).
     for start in (0..whole).step_by(R::LANES) {
-        let w = V3::new(
-            R::from_fn(|k| unsafe { rows.row(start + k) }.x),
-            R::from_fn(|k| unsafe { rows.row(start + k) }.y),
-            R::from_fn(|k| unsafe { rows.row(start + k) }.z),
-        );
+        let w = if padded {
+            unsafe { R::load_rows(|k| rows.address(start + k)) }
+        } else {
+            V3::new(
+                R::from_fn(|k| unsafe { rows.row(start + k) }.x),
+                R::from_fn(|k| unsafe { rows.row(start + k) }.y),
+                R::from_fn(|k| unsafe { rows.row(start + k) }.z),
+            )
+        };
         kernel::store_columns(columns, start, w);
     }
     for j in whole..len {

@@ -247,11 +247,15 @@ pub fn eval_indexed(
 /// Whether the runs of one id in `ids` fill kernel blocks on average (sorted ids, or a single
 /// id): such runs are evaluated in place, in order; shorter ones are grouped by id first.
 fn has_long_runs(ids: &[u32]) -> bool {
-    // At most this many runs; counted until there are more (a few dozen ids of random ones).
+    // At most this many runs; counted a stretch at a time until there are more (a few dozen
+    // ids of random ones), each stretch without a branch per id, so that it vectorizes.
+    const STRETCH: usize = 256;
     let most = ids.len() / kernel::BLOCK;
     let mut runs = 1;
-    for w in ids.windows(2) {
-        runs += usize::from(w[0] != w[1]);
+    let after = ids.get(1..).unwrap_or_default();
+    for (a, b) in ids.chunks(STRETCH).zip(after.chunks(STRETCH)) {
+        let changes: u32 = a.iter().zip(b).map(|(x, y)| u32::from(x != y)).sum();
+        runs += changes as usize;
         if runs > most {
             return false;
         }
@@ -355,13 +359,22 @@ fn eval_runs<'m>(
 
 /// The runs of equal ids in `id_at(0)`, …, `id_at(len − 1)`: `(id, range)`, in order.
 fn runs(len: usize, id_at: impl Fn(usize) -> u32) -> impl Iterator<Item = (u32, Range<usize>)> {
+    const EIGHT: usize = 8;
     let mut start = 0;
     std::iter::from_fn(move || {
         if start == len {
             return None;
         }
         let id = id_at(start);
-        let end = (start + 1..len).find(|&k| id_at(k) != id).unwrap_or(len);
+        let mut end = start + 1;
+        // Eight ids a step while all eight are the run's, without a branch per id (sorted ids
+        // make runs of hundreds); then one at a time.
+        while end + EIGHT <= len && (end..end + EIGHT).fold(0, |d, k| d | (id_at(k) ^ id)) == 0 {
+            end += EIGHT;
+        }
+        while end < len && id_at(end) == id {
+            end += 1;
+        }
         let run = start..end;
         start = end;
         Some((id, run))

@@ -53,8 +53,9 @@ impl Spans {
 /// range.
 ///
 /// # Safety
-/// The caller of the exported function promises that a given stream holds `count` readable
-/// values at its stride, not written during the call.
+/// The caller of the exported function promises that a given stream holds `count` values at
+/// its stride, and that its bytes `[data, data + (count − 1)·stride + size)` are readable and not
+/// written during the call.
 unsafe fn stream<'a, T: Copy>(
     s: cook_torrance_stream,
     name: &'static str,
@@ -86,7 +87,8 @@ unsafe fn stream<'a, T: Copy>(
     let data = s.data.cast::<u8>();
     spans.push(span(data, last + size_of::<T>(), name)?);
     // SAFETY: aligned to 4 (the alignment of every stream type), the range checked above, and
-    // readable by the caller's promise.
+    // those bytes readable and not written during the call by the caller's promise (API.md:
+    // the bytes of a read stream).
     Ok(Some(unsafe {
         Stream::new(s.data.cast::<T>(), s.stride, count)
     }))
@@ -208,8 +210,9 @@ unsafe fn inputs<'a, Out, T>(
 ///
 /// # Safety
 /// `materials` is NULL or points to `material_count` readable materials, `hits` is NULL or
-/// readable, each given stream holds `count` readable values at its stride, `out` is NULL or
-/// holds `count` writable values; nothing is written by another thread during the call.
+/// readable, each given stream holds `count` values at its stride and its bytes, from `data` to
+/// the end of the last value, are readable, `out` is NULL or holds `count` writable values;
+/// nothing is written by another thread during the call.
 #[must_use]
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cook_torrance_eval_hits(

@@ -434,6 +434,12 @@ impl Memory for F32x8 {
         ));
     }
     #[inline(always)]
+    unsafe fn load_rows(row: impl FnMut(usize) -> *const Vec3) -> V3<Self> {
+        // SAFETY: the caller's.
+        let [x, y, z] = avx!(load_rows8(row));
+        V3::new(F32x8(x), F32x8(y), F32x8(z))
+    }
+    #[inline(always)]
     fn from_fn(get: impl FnMut(usize) -> f32) -> Self {
         F32x8(avx!(from_fn8(get)))
     }
@@ -484,6 +490,35 @@ pub(crate) unsafe fn load_aos8(p: *const f32) -> [__m256; 3] {
             _mm256_shuffle_ps::<0b10_00_11_00>(m03, xy),
             _mm256_shuffle_ps::<0b11_01_10_00>(yz, xy),
             _mm256_shuffle_ps::<0b11_00_11_01>(yz, m25),
+        ]
+    }
+}
+
+/// `x`, `y` and `z` of the 8 three-float vectors at `row(0)`, …, `row(7)`, with eight 16-byte
+/// loads and eleven shuffles (the insertion of one float per lane takes 24): rows `k` and
+/// `k + 4` share a register, and each 128-bit half is transposed alike.
+///
+/// # Safety
+/// AVX is supported; `row` is called for `k < 8` only, and each address it returns is that of
+/// 16 readable bytes.
+#[inline(always)]
+pub(crate) unsafe fn load_rows8(mut row: impl FnMut(usize) -> *const Vec3) -> [__m256; 3] {
+    unsafe {
+        let mut load = |k: usize| _mm_loadu_ps(row(k).cast());
+        let (r0, r1, r2, r3) = (load(0), load(1), load(2), load(3));
+        let (a0, a1, a2, a3) = (
+            _mm256_set_m128(load(4), r0),
+            _mm256_set_m128(load(5), r1),
+            _mm256_set_m128(load(6), r2),
+            _mm256_set_m128(load(7), r3),
+        );
+        // [x0 x1 y0 y1], [x2 x3 y2 y3], [z0 z1 _ _], [z2 z3 _ _] in each half.
+        let (xy01, xy23) = (_mm256_unpacklo_ps(a0, a1), _mm256_unpacklo_ps(a2, a3));
+        let (z01, z23) = (_mm256_unpackhi_ps(a0, a1), _mm256_unpackhi_ps(a2, a3));
+        [
+            _mm256_shuffle_ps::<0b01_00_01_00>(xy01, xy23),
+            _mm256_shuffle_ps::<0b11_10_11_10>(xy01, xy23),
+            _mm256_shuffle_ps::<0b01_00_01_00>(z01, z23),
         ]
     }
 }

@@ -259,6 +259,13 @@ pub trait Memory: Lanes {
     /// # Panics
     /// If `dst` is shorter.
     fn store_aos(value: V3<Self>, dst: &mut [glam::Vec3]);
+    /// The vectors at `row(0)`, …, `row(LANES − 1)`, one per lane, each read with the four
+    /// bytes after it (one 16-byte load) and transposed in registers.
+    ///
+    /// # Safety
+    /// `row` is called for `k` in `0..LANES` only, and each address it returns is that of a
+    /// readable `Vec3` followed by four more readable bytes that nothing writes meanwhile.
+    unsafe fn load_rows(row: impl FnMut(usize) -> *const glam::Vec3) -> V3<Self>;
     /// The vector whose lane `k` is `get(k)`, built in registers (a value that `get` loads
     /// goes straight into its lane). `get` is called for `k` in `0..LANES` only (callers'
     /// safety arguments rely on it).
