@@ -20,7 +20,7 @@
 
 use super::kernel::{self, CHUNK, Column, Op, Packet, PacketKernel, Streamed};
 use super::{group_by_id, grouped_runs, has_long_runs};
-use crate::lanes::{Lanes, Memory, V3};
+use crate::lanes::{self, Lanes, Memory, V3};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::is_valid_u_lanes;
 use crate::model::{self, Azimuths, Distribution, Lobe, Material, Sample, is_valid_direction};
@@ -947,19 +947,16 @@ fn gather_vectors<R: Memory>(columns: &mut [Column; 3], rows: &impl RowsOf<Vec3>
     let len = rows.len();
     let whole = len - len % R::LANES;
     let padded = rows.padded();
-    // SAFETY (every `address` and `row`): `load_rows` and `from_fn` ask for lanes
+    // SAFETY (every `address` and `row`): `load_rows` and `load_lanes` ask for lanes
     // `k < R::LANES`, and `start + R::LANES <= whole <= len`; the tail's `j` is below `len`.
-    // `load_rows` reads each row's vector and four bytes of the stream after it (`padded`),
-    // readable and not written during the call (`Stream::new`).
+    // The vectors are readable and not written during the call (`Stream::new`), and so are
+    // the four bytes of the stream after each, which `load_rows` reads too (`padded`).
     for start in (0..whole).step_by(R::LANES) {
+        let row = |k| unsafe { rows.address(start + k) };
         let w = if padded {
-            unsafe { R::load_rows(|k| rows.address(start + k)) }
+            unsafe { R::load_rows(row) }
         } else {
-            V3::new(
-                R::from_fn(|k| unsafe { rows.row(start + k) }.x),
-                R::from_fn(|k| unsafe { rows.row(start + k) }.y),
-                R::from_fn(|k| unsafe { rows.row(start + k) }.z),
-            )
+            unsafe { lanes::load_lanes(row) }
         };
         kernel::store_columns(columns, start, w);
     }

@@ -5,7 +5,7 @@
 //! Loads and stores of three-float vectors go through the AVX2 shuffles of each half; pairs and
 //! quadruples of a table's neighbours are read by loads and a transpose, not gathers.
 
-use super::avx2::{from_fn8, load_aos8, load_rows8, store_aos8};
+use super::avx2::{from_fn8, load_aos8, store_aos8};
 use super::scalar::RECIP_SQRT_MAGIC;
 use super::{Lanes, Memory, V3, WideLanes};
 use glam::Vec3;
@@ -406,19 +406,6 @@ impl Memory for F32x16 {
             store_aos8(low, p);
             store_aos8(high, p.add(24));
         });
-    }
-    #[inline(always)]
-    unsafe fn load_rows(mut row: impl FnMut(usize) -> *const Vec3) -> V3<Self> {
-        // SAFETY: the caller's, for k < 16.
-        avx512!({
-            let [x0, y0, z0] = load_rows8(&mut row);
-            let [x1, y1, z1] = load_rows8(|k| row(8 + k));
-            V3::new(
-                F32x16(_mm512_insertf32x8::<1>(_mm512_castps256_ps512(x0), x1)),
-                F32x16(_mm512_insertf32x8::<1>(_mm512_castps256_ps512(y0), y1)),
-                F32x16(_mm512_insertf32x8::<1>(_mm512_castps256_ps512(z0), z1)),
-            )
-        })
     }
     #[inline(always)]
     fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {

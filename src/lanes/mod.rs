@@ -259,19 +259,40 @@ pub trait Memory: Lanes {
     /// # Panics
     /// If `dst` is shorter.
     fn store_aos(value: V3<Self>, dst: &mut [glam::Vec3]);
-    /// The vectors at `row(0)`, …, `row(LANES − 1)`, one per lane, each read with the four
-    /// bytes after it (one 16-byte load) and transposed in registers.
+    /// The vectors at `row(0)`, …, `row(LANES − 1)`, one per lane: on AVX2 each read with the
+    /// four bytes after it (one 16-byte load) and transposed in registers, elsewhere a float at a
+    /// time into its lane ([`Memory::from_fn`]).
     ///
     /// # Safety
     /// `row` is called for `k` in `0..LANES` only, and each address it returns is that of a
     /// readable `Vec3` followed by four more readable bytes that nothing writes meanwhile.
-    unsafe fn load_rows(row: impl FnMut(usize) -> *const glam::Vec3) -> V3<Self>;
+    #[inline(always)]
+    unsafe fn load_rows(row: impl FnMut(usize) -> *const glam::Vec3) -> V3<Self> {
+        // SAFETY: the caller's, and more (load_lanes reads the vectors alone).
+        unsafe { load_lanes(row) }
+    }
     /// The vector whose lane `k` is `get(k)`, built in registers (a value that `get` loads
     /// goes straight into its lane). `get` is called for `k` in `0..LANES` only (callers'
     /// safety arguments rely on it).
     fn from_fn(get: impl FnMut(usize) -> f32) -> Self;
     /// Bit `k` set when lane `k` of `mask` is true.
     fn bits(mask: Self::Mask) -> u32;
+}
+
+/// The vectors at `row(0)`, …, `row(LANES − 1)`, one per lane, a float at a time straight into
+/// its lane ([`Memory::from_fn`]).
+///
+/// # Safety
+/// `row` is called for `k` in `0..LANES` only, and each address it returns is that of a
+/// readable `Vec3` that nothing writes meanwhile.
+#[inline(always)]
+pub unsafe fn load_lanes<R: Memory>(mut row: impl FnMut(usize) -> *const glam::Vec3) -> V3<R> {
+    // SAFETY (every `read`): the caller's, for the lanes `from_fn` asks for.
+    V3::new(
+        R::from_fn(|k| unsafe { row(k).read() }.x),
+        R::from_fn(|k| unsafe { row(k).read() }.y),
+        R::from_fn(|k| unsafe { row(k).read() }.z),
+    )
 }
 
 /// Three lanes: a vector (`x, y, z`) or a colour (`r, g, b` in `x, y, z`) per lane.

@@ -233,12 +233,6 @@ impl<R: Memory> Memory for Pair<R> {
         );
     }
     #[inline(always)]
-    unsafe fn load_rows(mut row: impl FnMut(usize) -> *const glam::Vec3) -> V3<Self> {
-        // SAFETY: the caller's, for k < 2 · R::LANES.
-        let (a, b) = unsafe { (R::load_rows(&mut row), R::load_rows(|k| row(R::LANES + k))) };
-        V3::new(Pair(a.x, b.x), Pair(a.y, b.y), Pair(a.z, b.z))
-    }
-    #[inline(always)]
     fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
         Pair(R::from_fn(&mut get), R::from_fn(|k| get(R::LANES + k)))
     }

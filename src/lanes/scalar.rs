@@ -158,11 +158,6 @@ impl Memory for f32 {
         dst[0] = value.to_vec3();
     }
     #[inline(always)]
-    unsafe fn load_rows(mut row: impl FnMut(usize) -> *const Vec3) -> V3<Self> {
-        // SAFETY: the caller's (one lane reads its vector alone).
-        unsafe { row(0).read() }.into()
-    }
-    #[inline(always)]
     fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
         get(0)
     }
