@@ -159,6 +159,43 @@ fn the_shared_library_exports_the_contract_and_nothing_else() {
     }
 }
 
+/// Every function of the library begins on a 64-byte boundary (`.cargo/config.toml`: where
+/// its loops fall in the processor's fetch windows does not depend on what else a program
+/// links, README, Performance).
+#[test]
+fn the_library_s_functions_begin_on_cache_lines() {
+    let so = c::lib_dir().join("libcook_torrance.so");
+    let listing = c::run_ok(
+        Command::new("nm")
+            .args(["--defined-only", "--format=posix"])
+            .arg(&so),
+    );
+    // name, type, address (hex), size: the crate's functions, mangled or exported.
+    let functions: Vec<(&str, u64)> = listing
+        .lines()
+        .filter_map(|l| {
+            let mut fields = l.split_whitespace();
+            let (name, kind, address) = (fields.next()?, fields.next()?, fields.next()?);
+            let ours = name.starts_with("_ZN13cook_torrance") || name.starts_with("cook_torrance_");
+            (ours && matches!(kind, "t" | "T"))
+                .then(|| (name, u64::from_str_radix(address, 16).unwrap()))
+        })
+        .collect();
+    assert!(
+        functions.len() > 100,
+        "only {} functions found",
+        functions.len()
+    );
+    let unaligned: Vec<_> = functions.iter().filter(|(_, a)| a % 64 != 0).collect();
+    assert!(
+        unaligned.is_empty(),
+        "{} of {} functions not on 64 bytes, e.g. {:?}",
+        unaligned.len(),
+        functions.len(),
+        &unaligned[..unaligned.len().min(3)]
+    );
+}
+
 #[test]
 fn the_shared_library_has_a_soname() {
     let so = c::lib_dir().join("libcook_torrance.so");

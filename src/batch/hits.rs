@@ -82,9 +82,20 @@ impl<'a, T: Copy> Stream<'a, T> {
     /// `i` is below the count.
     #[inline(always)]
     unsafe fn get_unchecked(&self, i: usize) -> T {
-        // SAFETY: `new`'s contract, for an index below the count (`i · stride` was checked by
-        // the caller of `new` not to overflow, as the address of the last element).
-        unsafe { self.data.add(i * self.stride).cast::<T>().read() }
+        // SAFETY: the address of an element, readable, aligned and valid (`new`).
+        unsafe { self.address_unchecked(i).read() }
+    }
+
+    /// The address of element `i`, which the caller checked.
+    ///
+    /// # Safety
+    /// `i` is below the count.
+    #[inline(always)]
+    unsafe fn address_unchecked(&self, i: usize) -> *const T {
+        // SAFETY: an offset within the stream's bytes for an index below the count (`i ·
+        // stride` was checked by the caller of `new` not to overflow, as the address of the
+        // last element).
+        unsafe { self.data.add(i * self.stride).cast() }
     }
 
     /// The elements of `run` (in order) in this stream, checked against the count once, here.
@@ -894,13 +905,8 @@ impl<T: Copy> RowsOf<T> for InOrder<'_, T> {
     #[inline(always)]
     unsafe fn address(&self, j: usize) -> *const T {
         // SAFETY: `first + j < first + len = run.end`, which `Stream::in_order` checked to be
-        // within the count, so the offset is that of an element.
-        unsafe {
-            self.stream
-                .data
-                .add((self.first + j) * self.stream.stride)
-                .cast()
-        }
+        // within the count.
+        unsafe { self.stream.address_unchecked(self.first + j) }
     }
 
     #[inline(always)]
@@ -924,12 +930,11 @@ impl<T: Copy> RowsOf<T> for Indexed<'_, '_, T> {
     #[inline(always)]
     unsafe fn address(&self, j: usize) -> *const T {
         // SAFETY: `j` is below the rows' length, and `start + rows[j] < run.end` (`Run::new`),
-        // which `Stream::indexed` checked to be within the count, so the offset is that of an
-        // element.
+        // which `Stream::indexed` checked to be within the count.
         unsafe {
             let k = *self.run.rows.get_unchecked(j);
-            let i = self.run.start + usize::from(k);
-            self.stream.data.add(i * self.stream.stride).cast()
+            self.stream
+                .address_unchecked(self.run.start + usize::from(k))
         }
     }
 
