@@ -122,17 +122,32 @@ fn layouts_agree_with_the_c_compiler_and_the_contract() {
     assert_eq!(c["sizeof cook_torrance_rgb_soa"], 3 * ptr);
 }
 
-fn dynamic_symbols() -> BTreeSet<String> {
+/// The defined symbols of the shared library as `nm` lists them (`-D`: the dynamic table
+/// only): name, type letter and address.
+fn symbols(dynamic: bool) -> Vec<(String, String, u64)> {
     let so = c::lib_dir().join("libcook_torrance.so");
-    c::run_ok(
-        Command::new("nm")
-            .args(["-D", "--defined-only", "--format=posix"])
-            .arg(&so),
-    )
-    .lines()
-    .filter(|l| l.split_whitespace().nth(1).is_some_and(|kind| kind != "U"))
-    .map(|l| l.split_whitespace().next().unwrap().to_owned())
-    .collect()
+    let mut nm = Command::new("nm");
+    if dynamic {
+        nm.arg("-D");
+    }
+    c::run_ok(nm.args(["--defined-only", "--format=posix"]).arg(&so))
+        .lines()
+        .filter_map(|l| {
+            // name, type, address (hex), size.
+            let mut fields = l.split_whitespace();
+            let (name, kind) = (fields.next()?, fields.next()?);
+            let address = u64::from_str_radix(fields.next()?, 16).ok()?;
+            Some((name.to_owned(), kind.to_owned(), address))
+        })
+        .collect()
+}
+
+fn dynamic_symbols() -> BTreeSet<String> {
+    symbols(true)
+        .into_iter()
+        .filter(|(_, kind, _)| kind != "U")
+        .map(|(name, _, _)| name)
+        .collect()
 }
 
 #[test]
@@ -164,22 +179,14 @@ fn the_shared_library_exports_the_contract_and_nothing_else() {
 /// links, README, Performance).
 #[test]
 fn the_library_s_functions_begin_on_cache_lines() {
-    let so = c::lib_dir().join("libcook_torrance.so");
-    let listing = c::run_ok(
-        Command::new("nm")
-            .args(["--defined-only", "--format=posix"])
-            .arg(&so),
-    );
-    // name, type, address (hex), size: the crate's functions, mangled or exported.
-    let functions: Vec<(&str, u64)> = listing
-        .lines()
-        .filter_map(|l| {
-            let mut fields = l.split_whitespace();
-            let (name, kind, address) = (fields.next()?, fields.next()?, fields.next()?);
-            let ours = name.starts_with("_ZN13cook_torrance") || name.starts_with("cook_torrance_");
-            (ours && matches!(kind, "t" | "T"))
-                .then(|| (name, u64::from_str_radix(address, 16).unwrap()))
+    // The crate's functions, mangled or exported.
+    let functions: Vec<(String, u64)> = symbols(false)
+        .into_iter()
+        .filter(|(name, kind, _)| {
+            (name.starts_with("_ZN13cook_torrance") || name.starts_with("cook_torrance_"))
+                && matches!(kind.as_str(), "t" | "T")
         })
+        .map(|(name, _, address)| (name, address))
         .collect();
     assert!(
         functions.len() > 100,
