@@ -315,6 +315,39 @@ fn every_element_is_the_per_call_result_of_its_substituted_material() {
     }
 }
 
+#[test]
+fn elements_keep_their_material_whatever_the_number_of_distinct_ids() {
+    // A window of mixed ids is grouped by id before its kernels run: on the AVX-512 path by
+    // compressing each id's indices (up to 16 distinct ids), else by a counting sort (ids
+    // below 64) or a sort. `make test` runs this file on each path; the counts cross vectors,
+    // windows (2048) and the bounds of each way.
+    let mut rng = Rng::new(40);
+    let all: Vec<_> = combinations::all().collect();
+    let mut materials: Vec<cook_torrance_material> = (0..70)
+        .map(|_| {
+            let (form, d, g, f) = all[rng.below(all.len())];
+            (&random_material(&mut rng, form, d, g, f)).into()
+        })
+        .collect();
+    isotropic(&mut materials, &mut []);
+    let given = Given {
+        t: false,
+        ids: true,
+        params: true,
+    };
+    for distinct in [1, 2, 9, 16, 17, 64, 65, 70] {
+        for count in [17, 2047, 2049, 4100] {
+            let mut records = records(&mut rng, &materials[..distinct], count);
+            isotropic(&mut [], &mut records);
+            let (status, out) = eval_hits(&materials, &record_streams(&records, given), count);
+            assert_eq!(status, S::Ok, "{distinct} ids, {count}: {}", last_error());
+            for (r, got) in records.iter().zip(&out) {
+                assert_per_call_eval(&substituted(&materials, r, given), r, false, *got);
+            }
+        }
+    }
+}
+
 /// Asserts that `got`, what `eval_hits` gave for record `r`, is the per-call result of its
 /// substituted material `m` (`eval_tangent` when `with_t`).
 fn assert_per_call_eval(m: &Material, r: &Record, with_t: bool, got: Vec3) {

@@ -18,8 +18,8 @@
 //! floats alone where they are not; a parameter that is not streamed gets no column (the kernel
 //! takes the material's).
 
+use super::grouping::{group_by_id, grouped_runs, has_long_runs};
 use super::kernel::{self, CHUNK, Column, Op, Packet, PacketKernel, Streamed};
-use super::{group_by_id, grouped_runs, has_long_runs};
 use crate::lanes::{self, Lanes, Memory, V3};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::is_valid_u_lanes;
@@ -785,14 +785,12 @@ impl<'a> Run<'a> {
     #[inline(always)]
     fn new(start: usize, rows: &'a [u16], in_order: bool) -> Self {
         // Read are rows[0] + j for j < len in order ([`InOrder`]), the rows themselves else
-        // ([`Indexed`]): the bound covers both. The largest row by a fold, which vectorizes
+        // ([`Indexed`], in any order). The largest row by a fold, which vectorizes
         // (`Iterator::max` did not, and cost a fifth of the reading of random ids).
         let end = match rows.first() {
             None => start,
-            Some(&first) => {
-                let largest = rows.iter().fold(0, |m, &k| m.max(k));
-                start + (usize::from(first) + rows.len()).max(usize::from(largest) + 1)
-            }
+            Some(&first) if in_order => start + usize::from(first) + rows.len(),
+            Some(_) => start + usize::from(rows.iter().fold(0, |m, &k| m.max(k))) + 1,
         };
         Self {
             start,

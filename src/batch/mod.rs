@@ -7,6 +7,7 @@
 //! [`kernel`], on the instruction set chosen at run time; nothing allocates. The per-call
 //! functions run one element on that instruction set too ([`single`]).
 
+mod grouping;
 mod hits;
 pub mod kernel;
 mod sample;
@@ -15,12 +16,12 @@ pub mod single;
 pub use hits::{Hits, InvalidHits, Stream, eval_hits, pdf_hits, sample_hits};
 pub use sample::{pdf_aos, sample_aos};
 
+use grouping::{group_by_id, grouped_runs, has_long_runs, runs};
 use kernel::{Directions, Values};
 
 use crate::model::{Material, is_valid_direction};
 use glam::Vec3;
 use std::fmt;
-use std::ops::Range;
 
 /// The first invalid element of a batch, and how many there were.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -244,90 +245,6 @@ pub fn eval_indexed(
     })
 }
 
-/// Whether the runs of one id in `ids` fill kernel blocks on average (sorted ids, or a single
-/// id): such runs are evaluated in place, in order; shorter ones are grouped by id first.
-fn has_long_runs(ids: &[u32]) -> bool {
-    // At most this many runs; counted a stretch at a time until there are more (a few dozen
-    // ids of random ones), each stretch without a branch per id, so that it vectorizes.
-    const STRETCH: usize = 256;
-    let most = ids.len() / kernel::BLOCK;
-    let mut runs = 1;
-    let after = ids.get(1..).unwrap_or_default();
-    for (a, b) in ids.chunks(STRETCH).zip(after.chunks(STRETCH)) {
-        let changes: u32 = a.iter().zip(b).map(|(x, y)| u32::from(x != y)).sum();
-        runs += changes as usize;
-        if runs > most {
-            return false;
-        }
-    }
-    runs <= most
-}
-
-/// Ids below this are grouped by a counting sort; a chunk with a larger one is sorted.
-const BUCKETS: usize = 64;
-
-/// Where the elements of each id start in an order of a counting sort: id `b`'s are at
-/// `starts[b]..starts[b + 1]`.
-type Starts = [u16; BUCKETS + 1];
-
-/// The most ids [`group_by_id`] takes.
-const MAX_GROUPED: usize = 2048;
-
-/// Writes the indices of the elements of `ids` (at most [`MAX_GROUPED`]) into `order`, grouped
-/// by id in increasing order: a counting sort when every id is below [`BUCKETS`] (the common case
-/// of a few materials), which returns where each id starts, a comparison sort otherwise.
-/// Neither allocates.
-fn group_by_id(ids: &[u32], order: &mut [u16]) -> Option<Starts> {
-    assert!(ids.len() <= MAX_GROUPED, "too many ids to group");
-    // next[b + 1] counts the ids b, and next[BUCKETS + 1] those too large for a bucket.
-    let mut next = [0u16; BUCKETS + 2];
-    for &id in ids {
-        next[(id as usize).min(BUCKETS) + 1] += 1;
-    }
-    if next[BUCKETS + 1] > 0 {
-        for (k, e) in order.iter_mut().enumerate() {
-            *e = k as u16;
-        }
-        order.sort_unstable_by_key(|&k| ids[k as usize]);
-        return None;
-    }
-    for b in 0..BUCKETS {
-        next[b + 1] += next[b];
-    }
-    let mut starts = [0; BUCKETS + 1];
-    starts.copy_from_slice(&next[..=BUCKETS]);
-    // Each element's position first, then the order: stores to `order` at addresses that
-    // depend on loaded counts would hold back every later load of a count (about 1 ns per
-    // element more, measured with 8 ids in random order).
-    let mut position = [0u16; MAX_GROUPED];
-    for (p, &id) in position.iter_mut().zip(ids) {
-        let slot = &mut next[id as usize];
-        *p = *slot;
-        *slot += 1;
-    }
-    for (k, &p) in position[..ids.len()].iter().enumerate() {
-        order[usize::from(p)] = k as u16;
-    }
-    Some(starts)
-}
-
-/// The runs of one id of an order that [`group_by_id`] wrote (`starts` its result, `id_at(k)`
-/// the id of the element at position `k`, `len` the positions): from the starts of a counting
-/// sort, else by comparing neighbours.
-fn grouped_runs(
-    starts: Option<Starts>,
-    len: usize,
-    id_at: impl Fn(usize) -> u32,
-) -> impl Iterator<Item = (u32, Range<usize>)> {
-    let counted = starts.into_iter().flat_map(|s| {
-        (0..BUCKETS)
-            .filter(move |&b| s[b] < s[b + 1])
-            .map(move |b| (b as u32, usize::from(s[b])..usize::from(s[b + 1])))
-    });
-    let compared = starts.is_none().then(|| runs(len, id_at));
-    counted.chain(compared.into_iter().flatten())
-}
-
 /// One chunk of [`eval_indexed`] (`ids`, `n`, `l`, `v`, `out` are the chunk's), each run of
 /// one id evaluated in place. Returns the number of invalid elements.
 fn eval_runs<'m>(
@@ -355,30 +272,6 @@ fn eval_runs<'m>(
         };
     }
     invalid
-}
-
-/// The runs of equal ids in `id_at(0)`, …, `id_at(len − 1)`: `(id, range)`, in order.
-fn runs(len: usize, id_at: impl Fn(usize) -> u32) -> impl Iterator<Item = (u32, Range<usize>)> {
-    const EIGHT: usize = 8;
-    let mut start = 0;
-    std::iter::from_fn(move || {
-        if start == len {
-            return None;
-        }
-        let id = id_at(start);
-        let mut end = start + 1;
-        // Eight ids a step while all eight are the run's, without a branch per id (sorted ids
-        // make runs of hundreds); then one at a time.
-        while end + EIGHT <= len && (end..end + EIGHT).fold(0, |d, k| d | (id_at(k) ^ id)) == 0 {
-            end += EIGHT;
-        }
-        while end < len && id_at(end) == id {
-            end += 1;
-        }
-        let run = start..end;
-        start = end;
-        Some((id, run))
-    })
 }
 
 /// One chunk of [`eval_indexed`] with several ids (`ids`, `n`, `l`, `v`, `out` are the chunk's):
