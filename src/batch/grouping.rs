@@ -26,7 +26,8 @@ pub(super) fn has_long_runs(ids: &[u32]) -> bool {
     runs <= most
 }
 
-/// Ids below this are grouped by a counting sort; a chunk with a larger one is sorted.
+/// Ids below this are grouped by a counting sort (or [`compressed`]); a chunk with a larger one
+/// is sorted.
 const BUCKETS: usize = 64;
 
 /// Where the elements of each id start in an order of a counting sort: id `b`'s are at
