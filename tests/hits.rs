@@ -329,7 +329,6 @@ fn elements_keep_their_material_whatever_the_number_of_distinct_ids() {
             (&random_material(&mut rng, form, d, g, f)).into()
         })
         .collect();
-    isotropic(&mut materials, &mut []);
     let given = Given {
         t: false,
         ids: true,
@@ -338,7 +337,7 @@ fn elements_keep_their_material_whatever_the_number_of_distinct_ids() {
     for distinct in [1, 2, 9, 16, 17, 64, 65, 70] {
         for count in [17, 2047, 2049, 4100] {
             let mut records = records(&mut rng, &materials[..distinct], count);
-            isotropic(&mut [], &mut records);
+            isotropic(&mut materials, &mut records);
             let (status, out) = eval_hits(&materials, &record_streams(&records, given), count);
             assert_eq!(status, S::Ok, "{distinct} ids, {count}: {}", last_error());
             for (r, got) in records.iter().zip(&out) {

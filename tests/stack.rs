@@ -29,7 +29,7 @@ const FUNCTIONS: [&str; 7] = [
 fn every_function_fits_in_a_small_thread_stack() {
     let dir = c::scratch("stack");
     let source = c::manifest_dir().join("tests/c/stack.c");
-    let exe = c::build(&source, &dir, "stack", Link::Static, &["-lpthread"]);
+    let exe = c::build(&source, &dir, "stack", Link::Static, &[]);
     let out = c::run_ok(&mut Command::new(exe));
     let mut measured = Vec::new();
     for line in out.lines() {

@@ -92,10 +92,19 @@ static cook_torrance_status sample_hits(void) {
     return cook_torrance_sample_hits(materials, MATERIALS, &h, samples, COUNT);
 }
 
-static void *run(void *f) {
-    cook_torrance_status *status = malloc(sizeof *status);
-    if (status) *status = (*(call *)f)();
-    return status;
+/* A call and, once its thread ran it, what it returned and that thread's last error. */
+typedef struct {
+    call f;
+    cook_torrance_status status;
+    char message[256];
+} job;
+
+static void *run(void *arg) {
+    job *j = arg;
+    j->status = j->f();
+    if (j->status != COOK_TORRANCE_STATUS_OK)
+        cook_torrance_last_error(j->message, sizeof j->message);
+    return NULL;
 }
 
 /* The bytes of the stack the thread running `f` reached, or 0 if the call failed. */
@@ -105,21 +114,16 @@ static size_t depth(call f, const char *name) {
     memset(stack, PATTERN, STACK_BYTES);
     pthread_attr_t attr;
     pthread_t thread;
-    void *result = NULL;
+    job j = {f, COOK_TORRANCE_STATUS_PANIC, ""};
     int ok = pthread_attr_init(&attr) == 0 &&
              pthread_attr_setstack(&attr, stack, STACK_BYTES) == 0 &&
-             pthread_create(&thread, &attr, run, &f) == 0 && pthread_join(thread, &result) == 0;
+             pthread_create(&thread, &attr, run, &j) == 0 && pthread_join(thread, NULL) == 0;
     size_t untouched = 0;
     while (untouched < STACK_BYTES && stack[untouched] == PATTERN) ++untouched;
     pthread_attr_destroy(&attr);
     free(stack);
-    cook_torrance_status status =
-        result ? *(cook_torrance_status *)result : COOK_TORRANCE_STATUS_PANIC;
-    free(result);
-    if (!ok || status != COOK_TORRANCE_STATUS_OK) {
-        char message[256] = "";
-        cook_torrance_last_error(message, sizeof message);
-        fprintf(stderr, "%s: status %u (%s)\n", name, (unsigned)status, message);
+    if (!ok || j.status != COOK_TORRANCE_STATUS_OK) {
+        fprintf(stderr, "%s: status %u (%s)\n", name, (unsigned)j.status, j.message);
         return 0;
     }
     return STACK_BYTES - untouched;
