@@ -254,14 +254,25 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
             let mantissa = 1.0 + (j % ROWS_PER_OCTAVE) as f64 / ROWS_PER_OCTAVE as f64;
             assert_eq!(m, mantissa * 2f64.powi(octave), "row {j}");
             let x = (m.clamp(lo, hi) / lo).ln() / (hi / lo).ln() * (ROUGHNESS_NODES - 1) as f64;
-            // A row inside is stored twice, beside the one below and the one above.
-            if (1..DENSE_ROWS - 1).contains(&j) {
-                for i in 0..COS_NODES {
-                    let (above, below) = (
-                        rows.pairs[2 * ((j - 1) * COS_NODES + i) + 1],
-                        rows.pairs[2 * (j * COS_NODES + i)],
+            // A row inside is stored twice, beside the one below and the one above, and its
+            // average beside each of its nodes.
+            for i in 0..COS_NODES {
+                let mut copies = Vec::new();
+                if j > 0 {
+                    let cell = 4 * ((j - 1) * COS_NODES + i);
+                    copies.push((rows.cells[cell + 1], rows.cells[cell + 3]));
+                }
+                if j < DENSE_ROWS - 1 {
+                    let cell = 4 * (j * COS_NODES + i);
+                    copies.push((rows.cells[cell], rows.cells[cell + 2]));
+                }
+                for (loss, average) in copies {
+                    assert_eq!(
+                        loss.to_bits(),
+                        rows.loss(j, i).to_bits(),
+                        "{name} ({i}, {j})"
                     );
-                    assert_eq!(above.to_bits(), below.to_bits(), "{name} ({i}, {j})");
+                    assert_eq!(average.to_bits(), rows.loss_avg[j].to_bits(), "{name} {j}");
                 }
             }
             for i in 0..=COS_NODES {
@@ -286,7 +297,8 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
             if (lo..=hi).contains(&m) {
                 let at = tables.at::<f32>(m as f32, None);
                 let want = rows.loss_avg[j];
-                assert!((at.loss_avg - want).abs() <= 1e-6 * want, "{name} row {j}");
+                let got = at.lookup(1.0, 1.0).loss_avg;
+                assert!((got - want).abs() <= 1e-6 * want, "{name} row {j}");
                 let row: Vec<f32> = (0..COS_NODES).map(|i| rows.loss(j, i)).collect();
                 for i in 0..COS_NODES {
                     let mu = cos_theta_of_node(i) as f32;
@@ -364,8 +376,8 @@ fn a_uniform_row_is_the_table_at_its_roughness() {
             let uniform = tables.uniform_row(m);
             let (row, at) = (uniform.lanes::<f32>(), tables.at::<f32>(m, None));
             assert_eq!(
-                row.loss_avg.to_bits(),
-                at.loss_avg.to_bits(),
+                row.lookup(1.0, 1.0).loss_avg.to_bits(),
+                at.lookup(1.0, 1.0).loss_avg.to_bits(),
                 "{name} m {m}"
             );
             for k in 0..=200 {

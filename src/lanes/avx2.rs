@@ -260,38 +260,49 @@ impl Lanes for F32x8 {
         )))
     }
     #[inline(always)]
-    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
-        assert!(table.len() >= 4 && table.len() <= 1 << 24);
-        let index = indices(x, table.len() - 4);
-        // SAFETY: every index is in [0, table.len() − 4], so each lane's 16 bytes are four
-        // elements of `table` (loads of 16 bytes need no alignment).
+    fn gather_eight(table: &[f32], x: Self) -> [Self; 8] {
+        assert!(table.len() >= 8 && table.len() <= 1 << 24);
+        let index = indices(x, table.len() - 8);
+        // SAFETY: every index is in [0, table.len() − 8], so each lane's 32 bytes are eight
+        // elements of `table` (loads of 32 bytes need no alignment).
         avx!({
             let base = table.as_ptr();
-            // Lane j's four in the low half, lane k's in the high half.
-            macro_rules! lanes {
-                ($j:expr, $k:expr) => {
-                    _mm256_insertf128_ps::<1>(
-                        _mm256_castps128_ps256(_mm_loadu_ps(base.add(index[$j] as usize))),
-                        _mm_loadu_ps(base.add(index[$k] as usize)),
+            // (No closure: it may compile to a call, out of the kernel's instruction set.)
+            macro_rules! lane {
+                ($k:expr) => {
+                    _mm256_loadu_ps(base.add(index[$k] as usize))
+                };
+            }
+            let (r0, r1, r2, r3) = (lane!(0), lane!(1), lane!(2), lane!(3));
+            let (r4, r5, r6, r7) = (lane!(4), lane!(5), lane!(6), lane!(7));
+            // An 8 × 8 transpose: in each half, elements (0 0 1 1), (2 2 3 3) of two lanes …
+            let (t0, t1) = (_mm256_unpacklo_ps(r0, r1), _mm256_unpackhi_ps(r0, r1));
+            let (t2, t3) = (_mm256_unpacklo_ps(r2, r3), _mm256_unpackhi_ps(r2, r3));
+            let (t4, t5) = (_mm256_unpacklo_ps(r4, r5), _mm256_unpackhi_ps(r4, r5));
+            let (t6, t7) = (_mm256_unpacklo_ps(r6, r7), _mm256_unpackhi_ps(r6, r7));
+            // … then element e of lanes 0–3 in the low half of u_e (e + 4 in its high half),
+            // of lanes 4–7 in u_{e+4} …
+            // (The low and the high pairs of each block of a and b.)
+            macro_rules! halves {
+                ($a:expr, $b:expr) => {
+                    (
+                        _mm256_shuffle_ps::<0b01_00_01_00>($a, $b),
+                        _mm256_shuffle_ps::<0b11_10_11_10>($a, $b),
                     )
                 };
             }
-            let (l0, l1, l2, l3) = (lanes!(0, 4), lanes!(1, 5), lanes!(2, 6), lanes!(3, 7));
-            // A 4 × 4 transpose in each half: elements (0 0 1 1), (2 2 3 3) of lanes 0 and 1 …
-            let (t0, t1) = (_mm256_unpacklo_ps(l0, l1), _mm256_unpackhi_ps(l0, l1));
-            let (t2, t3) = (_mm256_unpacklo_ps(l2, l3), _mm256_unpackhi_ps(l2, l3));
-            let (t0, t1, t2, t3) = (
-                _mm256_castps_pd(t0),
-                _mm256_castps_pd(t1),
-                _mm256_castps_pd(t2),
-                _mm256_castps_pd(t3),
-            );
-            // … then element e of lanes 0–3 and 4–7.
+            let ((u0, u1), (u2, u3)) = (halves!(t0, t2), halves!(t1, t3));
+            let ((u4, u5), (u6, u7)) = (halves!(t4, t6), halves!(t5, t7));
+            // … and the halves joined.
             [
-                F32x8(_mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2))),
-                F32x8(_mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2))),
-                F32x8(_mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3))),
-                F32x8(_mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3))),
+                F32x8(_mm256_permute2f128_ps::<0x20>(u0, u4)),
+                F32x8(_mm256_permute2f128_ps::<0x20>(u1, u5)),
+                F32x8(_mm256_permute2f128_ps::<0x20>(u2, u6)),
+                F32x8(_mm256_permute2f128_ps::<0x20>(u3, u7)),
+                F32x8(_mm256_permute2f128_ps::<0x31>(u0, u4)),
+                F32x8(_mm256_permute2f128_ps::<0x31>(u1, u5)),
+                F32x8(_mm256_permute2f128_ps::<0x31>(u2, u6)),
+                F32x8(_mm256_permute2f128_ps::<0x31>(u3, u7)),
             ]
         })
     }

@@ -3,7 +3,7 @@
 //!
 //! The same operations as [`super::avx2`], one or a few intrinsics each, `#[inline(always)]`.
 //! Loads and stores of three-float vectors go through the AVX2 shuffles of each half; pairs and
-//! quadruples of a table's neighbours are read by loads and a transpose, not gathers.
+//! runs of eight of a table's neighbours are read by loads and a transpose, not gathers.
 
 use super::avx2::{from_fn8, load_aos8, store_aos8};
 use super::scalar::RECIP_SQRT_MAGIC;
@@ -183,50 +183,56 @@ impl Lanes for F32x16 {
         )))
     }
     #[inline(always)]
-    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
-        assert!(table.len() >= 4 && table.len() <= 1 << 24);
-        let index = indices(x, table.len() - 4);
-        // SAFETY: every index is in [0, table.len() − 4], so each lane's 16 bytes are four
-        // elements of `table` (loads of 16 bytes need no alignment). Sixteen loads, not four
+    fn gather_eight(table: &[f32], x: Self) -> [Self; 8] {
+        assert!(table.len() >= 8 && table.len() <= 1 << 24);
+        let index = indices(x, table.len() - 8);
+        // SAFETY: every index is in [0, table.len() − 8], so each lane's 32 bytes are eight
+        // elements of `table` (loads of 32 bytes need no alignment). Sixteen loads, not eight
         // gathers: AMD's Zen runs gathers as microcode, as for AVX2 (`F32x8::gather_pair`).
         avx512!({
             let base = table.as_ptr();
             // (No closure: it may compile to a call, out of the kernel's instruction set.)
-            macro_rules! quad {
-                ($k:expr) => {
-                    _mm_loadu_ps(base.add(index[$k] as usize))
-                };
-            }
-            // Lanes j, j + 4, j + 8, j + 12 in the four 128-bit blocks.
+            // Lane k's eight in the low half, lane k + 8's in the high half.
             macro_rules! lanes {
-                ($j:expr) => {
-                    _mm512_insertf32x4::<3>(
-                        _mm512_insertf32x4::<2>(
-                            _mm512_insertf32x4::<1>(
-                                _mm512_castps128_ps512(quad!($j)),
-                                quad!($j + 4),
-                            ),
-                            quad!($j + 8),
-                        ),
-                        quad!($j + 12),
+                ($k:expr) => {
+                    _mm512_insertf32x8::<1>(
+                        _mm512_castps256_ps512(_mm256_loadu_ps(base.add(index[$k] as usize))),
+                        _mm256_loadu_ps(base.add(index[$k + 8] as usize)),
                     )
                 };
             }
-            let (l0, l1, l2, l3) = (lanes!(0), lanes!(1), lanes!(2), lanes!(3));
-            // A 4 × 4 transpose in each block, as `F32x8::gather_quad` does in each half.
-            let (t0, t1) = (_mm512_unpacklo_ps(l0, l1), _mm512_unpackhi_ps(l0, l1));
-            let (t2, t3) = (_mm512_unpacklo_ps(l2, l3), _mm512_unpackhi_ps(l2, l3));
-            let (t0, t1, t2, t3) = (
-                _mm512_castps_pd(t0),
-                _mm512_castps_pd(t1),
-                _mm512_castps_pd(t2),
-                _mm512_castps_pd(t3),
-            );
+            let (r0, r1, r2, r3) = (lanes!(0), lanes!(1), lanes!(2), lanes!(3));
+            let (r4, r5, r6, r7) = (lanes!(4), lanes!(5), lanes!(6), lanes!(7));
+            // `F32x8::gather_eight`'s transpose in each half: element e of lanes 0–3 in block
+            // 0 of u_e and of lanes 8–11 in block 2 (e + 4 in blocks 1 and 3), of lanes 4–7
+            // and 12–15 in u_{e+4} …
+            let (t0, t1) = (_mm512_unpacklo_ps(r0, r1), _mm512_unpackhi_ps(r0, r1));
+            let (t2, t3) = (_mm512_unpacklo_ps(r2, r3), _mm512_unpackhi_ps(r2, r3));
+            let (t4, t5) = (_mm512_unpacklo_ps(r4, r5), _mm512_unpackhi_ps(r4, r5));
+            let (t6, t7) = (_mm512_unpacklo_ps(r6, r7), _mm512_unpackhi_ps(r6, r7));
+            // (The low and the high pairs of each block of a and b.)
+            macro_rules! halves {
+                ($a:expr, $b:expr) => {
+                    (
+                        _mm512_shuffle_ps::<0b01_00_01_00>($a, $b),
+                        _mm512_shuffle_ps::<0b11_10_11_10>($a, $b),
+                    )
+                };
+            }
+            let ((u0, u1), (u2, u3)) = (halves!(t0, t2), halves!(t1, t3));
+            let ((u4, u5), (u6, u7)) = (halves!(t4, t6), halves!(t5, t7));
+            // … and the blocks of each element in lane order: 0–3, 4–7, 8–11, 12–15.
+            let low = _mm512_set_epi32(27, 26, 25, 24, 11, 10, 9, 8, 19, 18, 17, 16, 3, 2, 1, 0);
+            let high = _mm512_set_epi32(31, 30, 29, 28, 15, 14, 13, 12, 23, 22, 21, 20, 7, 6, 5, 4);
             [
-                F32x16(_mm512_castpd_ps(_mm512_unpacklo_pd(t0, t2))),
-                F32x16(_mm512_castpd_ps(_mm512_unpackhi_pd(t0, t2))),
-                F32x16(_mm512_castpd_ps(_mm512_unpacklo_pd(t1, t3))),
-                F32x16(_mm512_castpd_ps(_mm512_unpackhi_pd(t1, t3))),
+                F32x16(_mm512_permutex2var_ps(u0, low, u4)),
+                F32x16(_mm512_permutex2var_ps(u1, low, u5)),
+                F32x16(_mm512_permutex2var_ps(u2, low, u6)),
+                F32x16(_mm512_permutex2var_ps(u3, low, u7)),
+                F32x16(_mm512_permutex2var_ps(u0, high, u4)),
+                F32x16(_mm512_permutex2var_ps(u1, high, u5)),
+                F32x16(_mm512_permutex2var_ps(u2, high, u6)),
+                F32x16(_mm512_permutex2var_ps(u3, high, u7)),
             ]
         })
     }

@@ -113,22 +113,26 @@ pub trait Lanes:
         (Self::gather(table, x), Self::gather(table, x + 1.0))
     }
 
-    /// `table[x_k..x_k + 4]` per lane, for whole numbers `x_k`: four neighbours, each index
-    /// first limited to `[0, table.len() − 4]`, NaN to 0. Two [`Lanes::gather_pair`]s unless a
-    /// lane type loads the four at once.
+    /// `table[x_k..x_k + 8]` per lane, for whole numbers `x_k`: eight neighbours, each index
+    /// first limited to `[0, table.len() − 8]`, NaN to 0. Four [`Lanes::gather_pair`]s unless a
+    /// lane type loads the eight at once (what a lane does not use, the compiler drops).
     ///
     /// # Panics
-    /// If `table` has fewer than four elements or more than 2²⁴.
+    /// If `table` has fewer than eight elements or more than 2²⁴.
     #[inline(always)]
     #[must_use]
-    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
-        assert!(table.len() >= 4);
-        let x = x.clamp(0.0, (table.len() - 4) as f32);
+    fn gather_eight(table: &[f32], x: Self) -> [Self; 8] {
+        assert!(table.len() >= 8);
+        let x = x.clamp(0.0, (table.len() - 8) as f32);
         let ((a, b), (c, d)) = (
             Self::gather_pair(table, x),
             Self::gather_pair(table, x + 2.0),
         );
-        [a, b, c, d]
+        let ((e, f), (g, h)) = (
+            Self::gather_pair(table, x + 4.0),
+            Self::gather_pair(table, x + 6.0),
+        );
+        [a, b, c, d, e, f, g, h]
     }
 
     /// `1/x`.

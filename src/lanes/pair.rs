@@ -149,10 +149,20 @@ impl<R: Lanes> Lanes for Pair<R> {
         (Pair(a0, a1), Pair(b0, b1))
     }
     #[inline(always)]
-    fn gather_quad(table: &[f32], x: Self) -> [Self; 4] {
-        let ([a0, b0, c0, d0], [a1, b1, c1, d1]) =
-            (R::gather_quad(table, x.0), R::gather_quad(table, x.1));
-        [Pair(a0, a1), Pair(b0, b1), Pair(c0, c1), Pair(d0, d1)]
+    fn gather_eight(table: &[f32], x: Self) -> [Self; 8] {
+        let (low, high) = (R::gather_eight(table, x.0), R::gather_eight(table, x.1));
+        // (No closure or `array::map`: they may compile to calls, out of the kernels'
+        // instruction sets.)
+        [
+            Pair(low[0], high[0]),
+            Pair(low[1], high[1]),
+            Pair(low[2], high[2]),
+            Pair(low[3], high[3]),
+            Pair(low[4], high[4]),
+            Pair(low[5], high[5]),
+            Pair(low[6], high[6]),
+            Pair(low[7], high[7]),
+        ]
     }
     #[inline(always)]
     fn frexp(self) -> (Self, Self) {

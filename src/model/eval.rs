@@ -339,16 +339,15 @@ fn lobe_compensation<R: Lanes>(
         Some(a) => (a.cos2_phi_i, a.cos2_phi_o),
         None => (R::splat(1.0), R::splat(1.0)),
     };
+    // The lookup at ω_o brings the lobe's average too.
+    let o = row.lookup(geometry.cos_theta_o, cos2_phi_o);
     let factor = if material.multiscatter == Multiscatter::Scale {
-        lobes.weighted_dg[j] * scale_less_one(&row, geometry.cos_theta_o, cos2_phi_o)
+        lobes.weighted_dg[j] * scale_less_one(&o)
     } else {
-        let (i, o) = (
-            [geometry.cos_theta_i, cos2_phi_i],
-            [geometry.cos_theta_o, cos2_phi_o],
-        );
-        lobe_shape(&row, i, o) * lobe_weight(material, j)
+        let loss_i = row.loss(geometry.cos_theta_i, cos2_phi_i);
+        lobe_shape(loss_i, &o) * lobe_weight(material, j)
     };
-    fresnel_of_bounces(shared.fresnel_average, row.loss_avg).scale(factor)
+    fresnel_of_bounces(shared.fresnel_average, o.loss_avg).scale(factor)
 }
 
 /// The weight `w_j` of lobe `j`: `1 − weight2` and `weight2`.
@@ -388,10 +387,10 @@ pub(crate) fn lobe_albedos<R: Lanes>(
         let row = albedo_row(shared, j, (m_x, m_y), cos2_phi_o.is_some());
         let w = lobe_weight(material, j);
         // One lookup serves both.
-        let loss = row.loss(cos_theta_o, cos2_phi_o.unwrap_or(R::splat(1.0)));
-        single = single + (R::splat(1.0) - loss) * w;
-        let f_ms = fresnel_of_bounces(shared.fresnel_average, row.loss_avg);
-        multiple = multiple + f_ms.scale(loss * w);
+        let o = row.lookup(cos_theta_o, cos2_phi_o.unwrap_or(R::splat(1.0)));
+        single = single + (R::splat(1.0) - o.loss) * w;
+        let f_ms = fresnel_of_bounces(shared.fresnel_average, o.loss_avg);
+        multiple = multiple + f_ms.scale(o.loss * w);
     }
     (single, multiple)
 }

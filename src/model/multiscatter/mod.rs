@@ -24,8 +24,9 @@
 //!   in `ln m` between the committed rows left errors of 1.3e-3), at [`ROWS_PER_OCTAVE`] rows
 //!   per octave, `m = 2^e (1 + r/32)`: a lookup finds its two rows from the exponent and the
 //!   mantissa of `m`, without a logarithm, and interpolates linearly between them and in `√μ`
-//!   (four nodes, 16 contiguous bytes: each row is stored beside the next). A roughness
-//!   outside the range is looked up at the nearest end.
+//!   (four nodes and the two rows' `1 − E_avg`, 32 contiguous bytes: each row is stored beside
+//!   the next, with the averages). A roughness outside the range is looked up at the nearest
+//!   end.
 //! - **Anisotropic**: the albedo of a lobe of roughness `m_x` along the tangent and `m_y` along
 //!   the bitangent depends on the view's azimuth `φ` and on the aspect `m_x/m_y` as well. The
 //!   second table holds the difference `ΔE(μ, m, a, cos²φ)` from the isotropic `E(μ, m)` at
@@ -204,13 +205,15 @@ pub struct AnisotropicTable {
 /// [`ROWS_PER_OCTAVE`] rows per octave ([`dense_row_roughness`]), as losses `1 − E`: what a
 /// lookup reads. Computed from the committed [`AlbedoTable`] at compile time, in `f64`, by
 /// Catmull–Rom's cubic in `ln m` (the ends of the table repeated; a row outside the table's
-/// range of roughness is its nearest end). Each row is stored beside the next one, so that
-/// the four nodes of a lookup's cell are 16 contiguous bytes ([`Lanes::gather_quad`]).
+/// range of roughness is its nearest end). Each row is stored beside the next one with both
+/// rows' averages, so that a lookup's cell (four nodes) and the lobe's `1 − E_avg` are 32
+/// contiguous bytes, one load per lane ([`Lanes::gather_eight`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RoughnessRows {
-    /// `1 − E(μ_i, m_j)` and `1 − E(μ_i, m_{j+1})` at `2 (j · COS_NODES + i)` and the next
-    /// index, for `j < DENSE_ROWS − 1`: every row but the ends twice ([`RoughnessRows::loss`]).
-    pub pairs: [f32; 2 * (DENSE_ROWS - 1) * COS_NODES],
+    /// `1 − E(μ_i, m_j)`, `1 − E(μ_i, m_{j+1})`, `1 − E_avg(m_j)` and `1 − E_avg(m_{j+1})` from
+    /// `4 (j · COS_NODES + i)`, for `j < DENSE_ROWS − 1`: every row but the ends twice
+    /// ([`RoughnessRows::loss`]).
+    pub cells: [f32; 4 * (DENSE_ROWS - 1) * COS_NODES],
     /// `1 − E_avg(m_j)`.
     pub loss_avg: [f32; DENSE_ROWS],
 }
@@ -220,7 +223,7 @@ impl RoughnessRows {
     #[must_use]
     pub const fn resample(table: &AlbedoTable) -> Self {
         let mut rows = Self {
-            pairs: [0.0; 2 * (DENSE_ROWS - 1) * COS_NODES],
+            cells: [0.0; 4 * (DENSE_ROWS - 1) * COS_NODES],
             loss_avg: [0.0; DENSE_ROWS],
         };
         let (lo, hi) = (TABLE_MIN_ROUGHNESS as f64, TABLE_MAX_ROUGHNESS as f64);
@@ -267,16 +270,22 @@ impl RoughnessRows {
                     loss += (1.0 - e as f64) * weights[k];
                     k += 1;
                 }
-                if i < COS_NODES {
-                    // Row j is the first of pair j and the second of pair j − 1.
-                    if j < DENSE_ROWS - 1 {
-                        rows.pairs[2 * (j * COS_NODES + i)] = loss as f32;
-                    }
-                    if j > 0 {
-                        rows.pairs[2 * ((j - 1) * COS_NODES + i) + 1] = loss as f32;
-                    }
+                // Row j is the first of pair j and the second of pair j − 1; its average is
+                // beside every node of both.
+                let (first, second, mut node, end) = if i < COS_NODES {
+                    (0, 1, i, i + 1)
                 } else {
                     rows.loss_avg[j] = loss as f32;
+                    (2, 3, 0, COS_NODES)
+                };
+                while node < end {
+                    if j < DENSE_ROWS - 1 {
+                        rows.cells[4 * (j * COS_NODES + node) + first] = loss as f32;
+                    }
+                    if j > 0 {
+                        rows.cells[4 * ((j - 1) * COS_NODES + node) + second] = loss as f32;
+                    }
+                    node += 1;
                 }
                 i += 1;
             }
@@ -289,14 +298,14 @@ impl RoughnessRows {
     #[must_use]
     pub const fn loss(&self, j: usize, i: usize) -> f32 {
         if j < DENSE_ROWS - 1 {
-            self.pairs[2 * (j * COS_NODES + i)]
+            self.cells[4 * (j * COS_NODES + i)]
         } else {
-            self.pairs[2 * ((j - 1) * COS_NODES + i) + 1]
+            self.cells[4 * ((j - 1) * COS_NODES + i) + 1]
         }
     }
 
     /// The rows at the roughness `m` of each lane: the two around it, found from the exponent
-    /// and mantissa of `m` limited to the table's range (no logarithm), and `1 − E_avg(m)`.
+    /// and mantissa of `m` limited to the table's range (no logarithm).
     #[inline(always)]
     #[must_use]
     pub fn at<R: Lanes>(&self, m: R) -> AlbedoRow<'_, R> {
@@ -305,12 +314,13 @@ impl RoughnessRows {
         let y = (exponent - FIRST_OCTAVE as f32) * per_octave + (mantissa - 1.0) * per_octave;
         let (j, t) = cell(y, DENSE_ROWS);
         AlbedoRow {
-            table: &self.pairs,
+            table: &self.cells,
             between: Some(Between {
                 first: j * COS_NODES as f32,
                 t,
             }),
-            loss_avg: pair(&self.loss_avg, j, t),
+            // (Each lookup reads the lobe's average with its cell.)
+            loss_avg: R::splat(0.0),
             anisotropy: None,
         }
     }
@@ -430,9 +440,9 @@ impl Tables {
             pair(&table.delta_avg, corner, fk),
             pair(&table.delta_avg, corner + ASPECT_NODES as f32, fk),
         );
-        row.loss_avg = row.loss_avg - lerp(below, above, fj);
         row.anisotropy = Some(Anisotropy {
             delta: &table.delta,
+            delta_avg: lerp(below, above, fj),
             base: corner * (AZIMUTH_NODES * ANISOTROPIC_COS_NODES) as f32,
             fj,
             fk,
@@ -452,7 +462,7 @@ impl Tables {
         let row = self.at::<f32>(m, None);
         UniformRow {
             loss: row.nodes(),
-            loss_avg: row.loss_avg,
+            loss_avg: row.lookup(1.0, 1.0).loss_avg,
         }
     }
 
@@ -501,16 +511,13 @@ impl AlbedoTable {
 /// The tables at one lobe's roughness per lane ([`Tables::at`]).
 #[derive(Clone, Copy, Debug)]
 pub struct AlbedoRow<'a, R: Lanes> {
-    /// The pairs of rows of [`RoughnessRows`] (with `between`), or the losses `1 − E` of one
-    /// row ([`UniformRow`], without).
+    /// The cells of [`RoughnessRows`] (with `between`), or the losses `1 − E` of one row
+    /// ([`UniformRow`], without).
     table: &'a [f32],
     /// The two rows of `table` around the lobe's roughness.
     between: Option<Between<R>>,
-    /// `1 − E_avg` of the lobe. `E` and `E_avg` are interpolated as losses `1 − E`: each
-    /// node's is exact in `f32` where `E ≥ ½`, so that the small loss of a smooth lobe keeps its
-    /// relative precision (an interpolated `E` is rounded to a few 1e-8, which is 1e-5 of a
-    /// loss of 3e-3).
-    pub loss_avg: R,
+    /// `1 − E_avg` of the lobe without `between` (with it, each lookup reads it with its cell).
+    loss_avg: R,
     /// The anisotropic table's cell, for an anisotropic lobe.
     anisotropy: Option<Anisotropy<'a, R>>,
 }
@@ -530,6 +537,8 @@ struct Between<R> {
 struct Anisotropy<'a, R: Lanes> {
     /// The table's `ΔE`.
     delta: &'a [f32; ANISOTROPIC_CELLS],
+    /// What anisotropy changes in `1 − E_avg` (subtracted).
+    delta_avg: R,
     /// The index of the first node of the cell `(j, k)` (roughness, aspect).
     base: R,
     /// The lane's position in the cell along the roughness.
@@ -547,31 +556,65 @@ struct Anisotropy<'a, R: Lanes> {
     recip_ln_aspect2: R,
 }
 
+/// A lobe's albedo in one direction, per lane ([`AlbedoRow::lookup`]). `E` and `E_avg` are
+/// interpolated as losses `1 − E`: each node's is exact in `f32` where `E ≥ ½`, so that the small
+/// loss of a smooth lobe keeps its relative precision (an interpolated `E` is rounded to a few
+/// 1e-8, which is 1e-5 of a loss of 3e-3).
+#[derive(Clone, Copy, Debug)]
+pub struct Lookup<R> {
+    /// `1 − E` in that direction, in `[0, 1 − MIN_ALBEDO]`.
+    pub loss: R,
+    /// `1 − E_avg` of the lobe.
+    pub loss_avg: R,
+}
+
 impl<R: Lanes> AlbedoRow<'_, R> {
-    /// `1 − E` per lane at `μ = cos_theta` (and `cos²φ = cos2_phi` in the tangent frame, for an
-    /// anisotropic lobe): what the lobe loses in that direction, in `[0, 1 − MIN_ALBEDO]`.
+    /// [`Lookup`] per lane at `μ = cos_theta` (and `cos²φ = cos2_phi` in the tangent frame, for
+    /// an anisotropic lobe).
     #[inline(always)]
     #[must_use]
-    pub fn loss(&self, cos_theta: R, cos2_phi: R) -> R {
+    pub fn lookup(&self, cos_theta: R, cos2_phi: R) -> Lookup<R> {
         let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
         let (i, fx) = cell(x, COS_NODES);
-        let mut loss = match &self.between {
+        let (mut loss, mut loss_avg) = match &self.between {
             Some(rows) => {
-                // Rows j and j + 1 at nodes i and i + 1.
-                let [below, above, next_below, next_above] =
-                    R::gather_quad(self.table, (rows.first + i) * 2.0);
-                lerp(
-                    lerp(below, next_below, fx),
-                    lerp(above, next_above, fx),
-                    rows.t,
+                // Rows j and j + 1 at nodes i and i + 1, and their averages.
+                let [
+                    below,
+                    above,
+                    avg_below,
+                    avg_above,
+                    next_below,
+                    next_above,
+                    _,
+                    _,
+                ] = R::gather_eight(self.table, (rows.first + i) * 4.0);
+                (
+                    lerp(
+                        lerp(below, next_below, fx),
+                        lerp(above, next_above, fx),
+                        rows.t,
+                    ),
+                    lerp(avg_below, avg_above, rows.t),
                 )
             }
-            None => pair(self.table, i, fx),
+            None => (pair(self.table, i, fx), self.loss_avg),
         };
         if let Some(a) = &self.anisotropy {
             loss = loss - a.delta(cos_theta, cos2_phi);
+            loss_avg = loss_avg - a.delta_avg;
         }
-        loss.clamp(0.0, 1.0 - MIN_ALBEDO)
+        Lookup {
+            loss: loss.clamp(0.0, 1.0 - MIN_ALBEDO),
+            loss_avg,
+        }
+    }
+
+    /// `1 − E` per lane at `μ = cos_theta` (and `cos2_phi`): [`AlbedoRow::lookup`]'s `loss`.
+    #[inline(always)]
+    #[must_use]
+    pub fn loss(&self, cos_theta: R, cos2_phi: R) -> R {
+        self.lookup(cos_theta, cos2_phi).loss
     }
 
     /// `E` per lane, `1 −` [`AlbedoRow::loss`]: in `[MIN_ALBEDO, 1]`.
@@ -589,10 +632,10 @@ impl AlbedoRow<'_, f32> {
         let Some(rows) = &self.between else {
             return std::array::from_fn(|i| self.table[i]);
         };
-        // The rows below and above side by side from 2 · first, a whole number below the
+        // The rows below and above side by side from 4 · first, a whole number below the
         // table's length (RoughnessRows::at).
-        let pairs = &self.table[2 * rows.first as usize..][..2 * COS_NODES];
-        std::array::from_fn(|i| lerp(pairs[2 * i], pairs[2 * i + 1], rows.t))
+        let cells = &self.table[4 * rows.first as usize..][..4 * COS_NODES];
+        std::array::from_fn(|i| lerp(cells[4 * i], cells[4 * i + 1], rows.t))
     }
 }
 
@@ -726,25 +769,19 @@ fn bounces<R: Lanes>(fresnel_average: f32, loss_avg: R) -> R {
     (R::splat(1.0) - loss_avg) * f * f / (f * -loss_avg + 1.0)
 }
 
-/// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe at `row` (`cos2_phi_o`:
-/// `cos²φ_o` in the tangent frame, used by an anisotropic lobe).
+/// Turquin's factor less one, `(1 − E(μ_o)) / E(μ_o)`, of a lobe looked up at `μ_o` (and
+/// `cos²φ_o`, for an anisotropic lobe).
 #[inline(always)]
 #[must_use]
-pub fn scale_less_one<R: Lanes>(row: &AlbedoRow<'_, R>, cos_theta_o: R, cos2_phi_o: R) -> R {
-    let loss = row.loss(cos_theta_o, cos2_phi_o);
-    loss / (R::splat(1.0) - loss)
+pub fn scale_less_one<R: Lanes>(o: &Lookup<R>) -> R {
+    o.loss / (R::splat(1.0) - o.loss)
 }
 
-/// Kulla & Conty's `(1 − E(ω_i))(1 − E(ω_o)) / (π (1 − E_avg))` of a lobe at `row` (the lobe
-/// without `F_ms`), each direction given by `μ` and `cos²φ` as [`AlbedoRow::e`].
+/// Kulla & Conty's `(1 − E(ω_i))(1 − E(ω_o)) / (π (1 − E_avg))` of a lobe (the lobe without
+/// `F_ms`), given `1 − E(ω_i)` and the lookup at `ω_o`.
 #[inline(always)]
 #[must_use]
-pub fn lobe_shape<R: Lanes>(
-    row: &AlbedoRow<'_, R>,
-    [cos_theta_i, cos2_phi_i]: [R; 2],
-    [cos_theta_o, cos2_phi_o]: [R; 2],
-) -> R {
-    let average_loss = row.loss_avg.max(R::splat(MIN_ALBEDO));
-    row.loss(cos_theta_i, cos2_phi_i) * row.loss(cos_theta_o, cos2_phi_o)
-        / (average_loss * std::f32::consts::PI)
+pub fn lobe_shape<R: Lanes>(loss_i: R, o: &Lookup<R>) -> R {
+    let average_loss = o.loss_avg.max(R::splat(MIN_ALBEDO));
+    loss_i * o.loss / (average_loss * std::f32::consts::PI)
 }
