@@ -314,13 +314,11 @@ impl RoughnessRows {
         let y = (exponent - FIRST_OCTAVE as f32) * per_octave + (mantissa - 1.0) * per_octave;
         let (j, t) = cell(y, DENSE_ROWS);
         AlbedoRow {
-            table: &self.cells,
-            between: Some(Between {
+            nodes: Nodes::Cells {
+                cells: &self.cells,
                 first: j * COS_NODES as f32,
                 t,
-            }),
-            // (Each lookup reads the lobe's average with its cell.)
-            loss_avg: R::splat(0.0),
+            },
             anisotropy: None,
         }
     }
@@ -461,7 +459,7 @@ impl Tables {
     pub fn uniform_row(&self, m: f32) -> UniformRow {
         let row = self.at::<f32>(m, None);
         UniformRow {
-            loss: row.nodes(),
+            loss: row.losses(),
             loss_avg: row.lookup(1.0, 1.0).loss_avg,
         }
     }
@@ -492,9 +490,10 @@ impl UniformRow {
     #[must_use]
     pub fn lanes<R: Lanes>(&self) -> AlbedoRow<'_, R> {
         AlbedoRow {
-            table: &self.loss,
-            between: None,
-            loss_avg: R::splat(self.loss_avg),
+            nodes: Nodes::Row {
+                loss: &self.loss,
+                loss_avg: R::splat(self.loss_avg),
+            },
             anisotropy: None,
         }
     }
@@ -511,25 +510,32 @@ impl AlbedoTable {
 /// The tables at one lobe's roughness per lane ([`Tables::at`]).
 #[derive(Clone, Copy, Debug)]
 pub struct AlbedoRow<'a, R: Lanes> {
-    /// The cells of [`RoughnessRows`] (with `between`), or the losses `1 − E` of one row
-    /// ([`UniformRow`], without).
-    table: &'a [f32],
-    /// The two rows of `table` around the lobe's roughness.
-    between: Option<Between<R>>,
-    /// `1 − E_avg` of the lobe without `between` (with it, each lookup reads it with its cell).
-    loss_avg: R,
+    /// What a lookup along `μ` reads.
+    nodes: Nodes<'a, R>,
     /// The anisotropic table's cell, for an anisotropic lobe.
     anisotropy: Option<Anisotropy<'a, R>>,
 }
 
-/// The two rows of [`RoughnessRows`] around a lobe's roughness, per lane
-/// ([`RoughnessRows::at`]).
+/// The isotropic albedo of an [`AlbedoRow`] along `μ`.
 #[derive(Clone, Copy, Debug)]
-struct Between<R> {
-    /// `j · COS_NODES`, of the row `j` below.
-    first: R,
-    /// The position between it and the next row.
-    t: R,
+enum Nodes<'a, R> {
+    /// The two rows of [`RoughnessRows`] around the roughness of each lane
+    /// ([`RoughnessRows::at`]): each lookup reads its cell and the rows' averages.
+    Cells {
+        /// [`RoughnessRows::cells`].
+        cells: &'a [f32],
+        /// `j · COS_NODES`, of the row `j` below.
+        first: R,
+        /// The position between it and the next row.
+        t: R,
+    },
+    /// One row that every lane shares ([`UniformRow`]).
+    Row {
+        /// `1 − E(μ_i)` at node `i`.
+        loss: &'a [f32],
+        /// `1 − E_avg`.
+        loss_avg: R,
+    },
 }
 
 /// The cell of [`AnisotropicTable`] of one lobe per lane.
@@ -576,8 +582,8 @@ impl<R: Lanes> AlbedoRow<'_, R> {
     pub fn lookup(&self, cos_theta: R, cos2_phi: R) -> Lookup<R> {
         let x = cos_theta.clamp(0.0, 1.0).sqrt() * (COS_NODES - 1) as f32;
         let (i, fx) = cell(x, COS_NODES);
-        let (mut loss, mut loss_avg) = match &self.between {
-            Some(rows) => {
+        let (mut loss, mut loss_avg) = match self.nodes {
+            Nodes::Cells { cells, first, t } => {
                 // Rows j and j + 1 at nodes i and i + 1, and their averages.
                 let [
                     below,
@@ -588,17 +594,13 @@ impl<R: Lanes> AlbedoRow<'_, R> {
                     next_above,
                     _,
                     _,
-                ] = R::gather_eight(self.table, (rows.first + i) * 4.0);
+                ] = R::gather_eight(cells, (first + i) * 4.0);
                 (
-                    lerp(
-                        lerp(below, next_below, fx),
-                        lerp(above, next_above, fx),
-                        rows.t,
-                    ),
-                    lerp(avg_below, avg_above, rows.t),
+                    lerp(lerp(below, next_below, fx), lerp(above, next_above, fx), t),
+                    lerp(avg_below, avg_above, t),
                 )
             }
-            None => (pair(self.table, i, fx), self.loss_avg),
+            Nodes::Row { loss, loss_avg } => (pair(loss, i, fx), loss_avg),
         };
         if let Some(a) = &self.anisotropy {
             loss = loss - a.delta(cos_theta, cos2_phi);
@@ -628,14 +630,16 @@ impl<R: Lanes> AlbedoRow<'_, R> {
 impl AlbedoRow<'_, f32> {
     /// The isotropic loss `1 − E` at every node of `μ`, interpolated between the two rows
     /// (for [`UniformRow`]).
-    fn nodes(&self) -> [f32; COS_NODES] {
-        let Some(rows) = &self.between else {
-            return std::array::from_fn(|i| self.table[i]);
-        };
-        // The rows below and above side by side from 4 · first, a whole number below the
-        // table's length (RoughnessRows::at).
-        let cells = &self.table[4 * rows.first as usize..][..4 * COS_NODES];
-        std::array::from_fn(|i| lerp(cells[4 * i], cells[4 * i + 1], rows.t))
+    fn losses(&self) -> [f32; COS_NODES] {
+        match self.nodes {
+            Nodes::Cells { cells, first, t } => {
+                // The rows below and above side by side from 4 · first, a whole number below
+                // the table's length (RoughnessRows::at).
+                let cells = &cells[4 * first as usize..][..4 * COS_NODES];
+                std::array::from_fn(|i| lerp(cells[4 * i], cells[4 * i + 1], t))
+            }
+            Nodes::Row { loss, .. } => std::array::from_fn(|i| loss[i]),
+        }
     }
 }
 
