@@ -272,7 +272,7 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
                         rows.loss(j, i).to_bits(),
                         "{name} ({i}, {j})"
                     );
-                    assert_eq!(average.to_bits(), rows.loss_avg[j].to_bits(), "{name} {j}");
+                    assert_eq!(average.to_bits(), rows.loss_avg(j).to_bits(), "{name} {j}");
                 }
             }
             for i in 0..=COS_NODES {
@@ -289,14 +289,14 @@ fn the_dense_rows_are_the_tables_cubic_at_their_roughness() {
                 let got = f64::from(if i < COS_NODES {
                     rows.loss(j, i)
                 } else {
-                    rows.loss_avg[j]
+                    rows.loss_avg(j)
                 });
                 worst = worst.max((got - want).abs() / want.abs().max(1e-6));
             }
             // The lookup's coordinate lands on the row (inside the table's range).
             if (lo..=hi).contains(&m) {
                 let at = tables.at::<f32>(m as f32, None);
-                let want = rows.loss_avg[j];
+                let want = rows.loss_avg(j);
                 let got = at.lookup(1.0, 1.0).loss_avg;
                 assert!((got - want).abs() <= 1e-6 * want, "{name} row {j}");
                 let row: Vec<f32> = (0..COS_NODES).map(|i| rows.loss(j, i)).collect();

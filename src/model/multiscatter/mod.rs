@@ -212,10 +212,8 @@ pub struct AnisotropicTable {
 pub struct RoughnessRows {
     /// `1 − E(μ_i, m_j)`, `1 − E(μ_i, m_{j+1})`, `1 − E_avg(m_j)` and `1 − E_avg(m_{j+1})` from
     /// `4 (j · COS_NODES + i)`, for `j < DENSE_ROWS − 1`: every row but the ends twice
-    /// ([`RoughnessRows::loss`]).
+    /// ([`RoughnessRows::loss`], [`RoughnessRows::loss_avg`]).
     pub cells: [f32; 4 * (DENSE_ROWS - 1) * COS_NODES],
-    /// `1 − E_avg(m_j)`.
-    pub loss_avg: [f32; DENSE_ROWS],
 }
 
 impl RoughnessRows {
@@ -224,7 +222,6 @@ impl RoughnessRows {
     pub const fn resample(table: &AlbedoTable) -> Self {
         let mut rows = Self {
             cells: [0.0; 4 * (DENSE_ROWS - 1) * COS_NODES],
-            loss_avg: [0.0; DENSE_ROWS],
         };
         let (lo, hi) = (TABLE_MIN_ROUGHNESS as f64, TABLE_MAX_ROUGHNESS as f64);
         let last = (ROUGHNESS_NODES - 1) as f64;
@@ -275,7 +272,6 @@ impl RoughnessRows {
                 let (first, second, mut node, end) = if i < COS_NODES {
                     (0, 1, i, i + 1)
                 } else {
-                    rows.loss_avg[j] = loss as f32;
                     (2, 3, 0, COS_NODES)
                 };
                 while node < end {
@@ -301,6 +297,16 @@ impl RoughnessRows {
             self.cells[4 * (j * COS_NODES + i)]
         } else {
             self.cells[4 * ((j - 1) * COS_NODES + i) + 1]
+        }
+    }
+
+    /// `1 − E_avg(m_j)`, row `j`'s average.
+    #[must_use]
+    pub const fn loss_avg(&self, j: usize) -> f32 {
+        if j < DENSE_ROWS - 1 {
+            self.cells[4 * j * COS_NODES + 2]
+        } else {
+            self.cells[4 * (j - 1) * COS_NODES + 3]
         }
     }
 
