@@ -267,19 +267,20 @@ impl RoughnessRows {
                     loss += (1.0 - e as f64) * weights[k];
                     k += 1;
                 }
-                // Row j is the first of pair j and the second of pair j − 1; its average is
-                // beside every node of both.
-                let (first, second, mut node, end) = if i < COS_NODES {
-                    (0, 1, i, i + 1)
+                // The average is beside every node.
+                let (element, mut node, end) = if i < COS_NODES {
+                    (Element::Loss, i, i + 1)
                 } else {
-                    (2, 3, 0, COS_NODES)
+                    (Element::Average, 0, COS_NODES)
                 };
                 while node < end {
-                    if j < DENSE_ROWS - 1 {
-                        rows.cells[4 * (j * COS_NODES + node) + first] = loss as f32;
-                    }
-                    if j > 0 {
-                        rows.cells[4 * ((j - 1) * COS_NODES + node) + second] = loss as f32;
+                    let places = places(j, node, element);
+                    let mut p = 0;
+                    while p < places.len() {
+                        if let Some(k) = places[p] {
+                            rows.cells[k] = loss as f32;
+                        }
+                        p += 1;
                     }
                     node += 1;
                 }
@@ -293,20 +294,21 @@ impl RoughnessRows {
     /// `1 − E(μ_i, m_j)`, row `j` at node `i`.
     #[must_use]
     pub const fn loss(&self, j: usize, i: usize) -> f32 {
-        if j < DENSE_ROWS - 1 {
-            self.cells[4 * (j * COS_NODES + i)]
-        } else {
-            self.cells[4 * ((j - 1) * COS_NODES + i) + 1]
-        }
+        self.read(j, i, Element::Loss)
     }
 
     /// `1 − E_avg(m_j)`, row `j`'s average.
     #[must_use]
     pub const fn loss_avg(&self, j: usize) -> f32 {
-        if j < DENSE_ROWS - 1 {
-            self.cells[4 * j * COS_NODES + 2]
-        } else {
-            self.cells[4 * (j - 1) * COS_NODES + 3]
+        self.read(j, 0, Element::Average)
+    }
+
+    /// Row `j`'s `element` beside node `node`, from the first of its [`places`].
+    const fn read(&self, j: usize, node: usize, element: Element) -> f32 {
+        match places(j, node, element) {
+            [Some(k), _] | [None, Some(k)] => self.cells[k],
+            // Every row is in one pair at least (DENSE_ROWS ≥ 2).
+            [None, None] => unreachable!(),
         }
     }
 
@@ -328,6 +330,34 @@ impl RoughnessRows {
             anisotropy: None,
         }
     }
+}
+
+/// What a row keeps beside each node in [`RoughnessRows::cells`].
+#[derive(Clone, Copy)]
+enum Element {
+    /// `1 − E` at the node.
+    Loss = 0,
+    /// `1 − E_avg`, the same beside every node.
+    Average = 2,
+}
+
+/// Where row `j`'s `element` beside node `node` is in [`RoughnessRows::cells`]: row `j` is the
+/// first of cell pair `j` and the second of pair `j − 1`, so every row but the ends is there
+/// twice.
+const fn places(j: usize, node: usize, element: Element) -> [Option<usize>; 2] {
+    let offset = element as usize;
+    [
+        if j < DENSE_ROWS - 1 {
+            Some(4 * (j * COS_NODES + node) + offset)
+        } else {
+            None
+        },
+        if j > 0 {
+            Some(4 * ((j - 1) * COS_NODES + node) + offset + 1)
+        } else {
+            None
+        },
+    ]
 }
 
 /// `ln x` for `x > 0` in `f64`, at compile time: `x = 2^e s` with `s` in `[√½, √2)`, and
