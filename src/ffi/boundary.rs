@@ -13,14 +13,18 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 ///
 /// - `ffi_boundary!("name", { body returning Result<(), Failure> })` returns a status.
 /// - `ffi_boundary!("name", on_panic = value, { body returning T })` returns `T`.
+///
+/// The body is a `move` closure: it holds the arguments themselves (every one `Copy`: pointers,
+/// numbers, small structs of numbers), which `catch_unwind` passes to it through memory once,
+/// where a borrowing closure would hold pointers to copies of them.
 macro_rules! ffi_boundary {
     ($function:literal, on_panic = $on_panic:expr, $body:block) => {
-        $crate::ffi::boundary::run_value($function, $on_panic, || $body)
+        $crate::ffi::boundary::run_value($function, $on_panic, move || $body)
     };
     ($function:literal, $body:block) => {
         $crate::ffi::boundary::run(
             $function,
-            || -> ::std::result::Result<(), $crate::ffi::error::Failure> { $body },
+            move || -> ::std::result::Result<(), $crate::ffi::error::Failure> { $body },
         )
     };
 }
@@ -49,35 +53,41 @@ pub(crate) fn run(
     function: &'static str,
     body: impl FnOnce() -> Result<(), Failure>,
 ) -> cook_torrance_status {
-    match catch_unwind(AssertUnwindSafe(|| {
+    // The failure is recorded inside the unwinding boundary, so that what crosses it is the
+    // 4-byte status: a `Result<(), Failure>` (72 bytes) is moved through memory out of
+    // `catch_unwind` and tested there, a few dozen instructions of every call.
+    catch_unwind(AssertUnwindSafe(|| {
         #[cfg(feature = "test-hooks")]
         super::test_hooks::maybe_panic();
-        body()
-    })) {
-        Ok(Ok(())) => cook_torrance_status::Ok,
-        Ok(Err(failure)) => {
-            error::record(function, &failure);
-            failure.status()
+        match body() {
+            Ok(()) => cook_torrance_status::Ok,
+            Err(failure) => failed(function, &failure),
         }
-        Err(_) => {
-            error::record(
-                function,
-                &"internal error (a Rust panic was caught); please report it",
-            );
-            cook_torrance_status::Panic
-        }
-    }
+    }))
+    .unwrap_or_else(|_| panicked(function, cook_torrance_status::Panic))
+}
+
+/// Records `failure` as this thread's last error and returns its status.
+#[cold]
+#[inline(never)]
+fn failed(function: &'static str, failure: &Failure) -> cook_torrance_status {
+    error::record(function, failure);
+    failure.status()
+}
+
+/// Records a caught panic as this thread's last error and returns `on_panic`.
+#[cold]
+fn panicked<T>(function: &'static str, on_panic: T) -> T {
+    error::record(
+        function,
+        &"internal error (a Rust panic was caught); please report it",
+    );
+    on_panic
 }
 
 #[doc(hidden)]
 pub(crate) fn run_value<T>(function: &'static str, on_panic: T, body: impl FnOnce() -> T) -> T {
-    catch_unwind(AssertUnwindSafe(body)).unwrap_or_else(|_| {
-        error::record(
-            function,
-            &"internal error (a Rust panic was caught); please report it",
-        );
-        on_panic
-    })
+    catch_unwind(AssertUnwindSafe(body)).unwrap_or_else(|_| panicked(function, on_panic))
 }
 
 /// `ptr` if it is non-NULL and aligned for `T`.
@@ -172,7 +182,27 @@ pub(crate) fn check_directions(
 }
 
 /// The model's view of a C material, after checking its enumerations, flags and ranges.
+///
+/// Inlined where it is called, so that the material's address comes back in a register: the
+/// common case is a few comparisons ([`Material::is_in_range`]); a material that fails them
+/// goes to [`checked_material`], which names the first field at fault.
+#[inline(always)]
 pub(crate) fn material(raw: &cook_torrance_material, place: Place) -> Result<&Material, Failure> {
+    if raw.unknown_value().is_none() {
+        // SAFETY: as in `checked_material`.
+        let m = unsafe { &*std::ptr::from_ref(raw).cast::<Material>() };
+        if m.is_in_range() {
+            return Ok(m);
+        }
+    }
+    checked_material(raw, place)
+}
+
+/// [`material`] field by field: the first unknown enumeration value or flag, else the first
+/// field out of range ([`Material::validate`]).
+#[cold]
+#[inline(never)]
+fn checked_material(raw: &cook_torrance_material, place: Place) -> Result<&Material, Failure> {
     if let Some((field, value)) = raw.unknown_value() {
         return Err(Failure::UnknownEnum {
             material: place,
