@@ -162,6 +162,11 @@ unsafe fn compressed(ids: &[u32], order: &mut [u16]) -> Option<Starts> {
     if largest >= BUCKETS as u32 || present.count_ones() > COMPRESSED {
         return None;
     }
+    // The ids in whole vectors, the last one padded with an id that no element has (each is
+    // below BUCKETS): each pass reads whole vectors, without a mask to work out per vector.
+    let mut padded = [u32::MAX; MAX_GROUPED + LANES];
+    padded[..ids.len()].copy_from_slice(ids);
+    let padded = &padded[..ids.len().next_multiple_of(LANES)];
     // The indices as 32-bit lanes, each vector stored whole after the last index so far: room
     // for one vector beyond the indices.
     let mut wide = [0u32; MAX_GROUPED + LANES];
@@ -176,20 +181,16 @@ unsafe fn compressed(ids: &[u32], order: &mut [u16]) -> Option<Starts> {
         unwritten = id + 1;
         let key = _mm512_set1_epi32(id as i32);
         let mut index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-        for block in ids.chunks(LANES) {
-            let lanes: __mmask16 = if block.len() == LANES {
-                u16::MAX
-            } else {
-                (1 << block.len()) - 1
-            };
-            // SAFETY: the mask reads the block's lanes only.
-            let block = unsafe { _mm512_maskz_loadu_epi32(lanes, block.as_ptr().cast()) };
-            let hits = _mm512_mask_cmpeq_epi32_mask(lanes, block, key);
-            // `at` counts the hits so far: at most `ids.len()`, so the vector fits.
-            let dst = &mut wide[at..at + LANES];
+        for block in padded.chunks_exact(LANES) {
+            // SAFETY: the block has 16 lanes.
+            let block = unsafe { _mm512_loadu_epi32(block.as_ptr().cast()) };
+            let hits = _mm512_cmpeq_epi32_mask(block, key);
+            // `at` counts the hits so far, at most `ids.len()`: the vector fits (the `min`
+            // tells the compiler so, in place of a bounds check that branches).
+            let dst = &mut wide[at.min(MAX_GROUPED)..][..LANES];
             // SAFETY: `dst` has room for the 16 lanes.
             unsafe {
-                _mm512_storeu_si512(
+                _mm512_storeu_epi32(
                     dst.as_mut_ptr().cast(),
                     _mm512_maskz_compress_epi32(hits, index),
                 );
