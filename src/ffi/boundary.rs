@@ -188,12 +188,10 @@ pub(crate) fn check_directions(
 /// goes to [`checked_material`], which names the first field at fault.
 #[inline(always)]
 pub(crate) fn material(raw: &cook_torrance_material, place: Place) -> Result<&Material, Failure> {
-    if raw.unknown_value().is_none() {
-        // SAFETY: as in `checked_material`.
-        let m = unsafe { &*std::ptr::from_ref(raw).cast::<Material>() };
-        if m.is_in_range() {
-            return Ok(m);
-        }
+    if let Ok(m) = known(raw)
+        && m.is_in_range()
+    {
+        return Ok(m);
     }
     checked_material(raw, place)
 }
@@ -203,19 +201,26 @@ pub(crate) fn material(raw: &cook_torrance_material, place: Place) -> Result<&Ma
 #[cold]
 #[inline(never)]
 fn checked_material(raw: &cook_torrance_material, place: Place) -> Result<&Material, Failure> {
-    if let Some((field, value)) = raw.unknown_value() {
-        return Err(Failure::UnknownEnum {
-            material: place,
-            field,
-            value,
-        });
+    let m = known(raw).map_err(|(field, value)| Failure::UnknownEnum {
+        material: place,
+        field,
+        value,
+    })?;
+    m.validate().map_err(|e| Failure::Material(place, e))?;
+    Ok(m)
+}
+
+/// `raw` as the model's material when every enumeration field holds a known value and the
+/// flags known bits, else the first field that does not and its value.
+#[inline(always)]
+fn known(raw: &cook_torrance_material) -> Result<&Material, (&'static str, u32)> {
+    if let Some(unknown) = raw.unknown_value() {
+        return Err(unknown);
     }
     // SAFETY: the layouts agree field for field (asserted where both are generated, in
     // `types`), and every enumeration field was just checked to hold a discriminant of its Rust
     // enum and the flags known bits.
-    let m = unsafe { &*std::ptr::from_ref(raw).cast::<Material>() };
-    m.validate().map_err(|e| Failure::Material(place, e))?;
-    Ok(m)
+    Ok(unsafe { &*std::ptr::from_ref(raw).cast::<Material>() })
 }
 
 /// [`material`], refused when anisotropic: the version 1 functions have no tangent, and the
