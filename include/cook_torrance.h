@@ -200,13 +200,16 @@ typedef struct cook_torrance_rgb {
 } cook_torrance_rgb;
 
 /**
- * A material: 80 bytes, 4-byte aligned. Get one from `cook_torrance_material_default` or
+ * A material: 88 bytes, 4-byte aligned (ABI 2 appends `roughness_y` and `multiscatter` to
+ * the 80 bytes of version 1). Get one from `cook_torrance_material_default` or
  * `cook_torrance_material_preset`, then change fields.
  *
  * Validation (`COOK_TORRANCE_STATUS_INVALID_MATERIAL`, checked by every function that takes
  * a material): any non-finite float; `roughness <= 0`; `weight2` outside [0, 1];
  * `roughness2 <= 0` when `weight2 > 0`; negative `diffuse`, `specular` or `k`; `eta <= 0`;
- * unknown `form`, `distribution`, `masking` or `fresnel`; unknown flag bits.
+ * `roughness_y < 0`, or neither 0 nor `roughness` with `BLINN_PHONG`; `multiscatter` not `NONE`
+ * with `BLINN_PHONG` or a form other than `PHYSICAL`; unknown `form`, `distribution`,
+ * `masking`, `fresnel` or `multiscatter`; unknown flag bits.
  *
  * Evaluation clamps (documented, not errors): roughness to [1e-4, 1e4]; `eta` to [1e-3, 1e3]
  * and `k` to [0, 1e3] inside the Fresnel term.

@@ -556,8 +556,8 @@ impl Output for Vec3 {
 
 impl Output for Sample {
     #[inline(always)]
-    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], _: bool) {
-        packet.scatter_samples(out);
+    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], in_order: bool) {
+        packet.scatter_samples::<R>(out, in_order);
     }
 }
 

@@ -765,12 +765,11 @@ pub struct Packet {
     sampled: [Column; 3],
     /// The samples' densities.
     pdf: Column,
+    /// The bits of the [`Lobe`] of each row's sample ([`lobe_word`]): only the kernels write
+    /// it, with those words only ([`Packet::scatter_samples`] relies on it).
+    lobe: Column,
     /// Bit `k % 64` of word `k / 64`: row `k` was rejected by the kernel's checks.
     rejected: [u64; CHUNK / 64],
-    /// Bit `k % 64` of word `k / 64`: row `k`'s sample is of the specular lobe.
-    specular_lobe: [u64; CHUNK / 64],
-    /// Bit `k % 64` of word `k / 64`: row `k`'s sample is of the multiscatter lobe.
-    multiscatter_lobe: [u64; CHUNK / 64],
 }
 
 impl Packet {
@@ -793,9 +792,8 @@ impl Packet {
             value: [column; 3],
             sampled: [column; 3],
             pdf: column,
+            lobe: [lobe_word(Lobe::Diffuse); CHUNK],
             rejected: [0; CHUNK / 64],
-            specular_lobe: [0; CHUNK / 64],
-            multiscatter_lobe: [0; CHUNK / 64],
         }
     }
 
@@ -841,24 +839,47 @@ impl Packet {
         }
     }
 
-    /// Writes the sample of each element to `out[index]`.
+    /// Writes the sample of each element to `out[index]`. `in_order` says that the indices are
+    /// consecutive: the samples are then stored a vector of `R` at a time, their eight words
+    /// transposed in registers.
     ///
     /// # Panics
     /// If an index is not below `out.len()`.
-    pub fn scatter_samples(&self, out: &mut [Sample]) {
-        for k in 0..self.len {
+    #[inline(always)]
+    pub(crate) fn scatter_samples<R: Memory>(&self, out: &mut [Sample], in_order: bool) {
+        let len = self.len.min(CHUNK);
+        let whole = if in_order { len - len % R::LANES } else { 0 };
+        if whole > 0 {
+            let first = usize::from(self.index[0]);
+            let out = &mut out[first..first + whole];
+            // SAFETY: a `Sample` is eight 4-byte words (`#[repr(C)]`, asserted below), which
+            // any `f32` may fill but the last, its `Lobe`: the lobe column that fills it holds
+            // the words of lobes only (its documentation).
+            let records = unsafe {
+                std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<[f32; 8]>(), out.len())
+            };
+            let ([x, y, z], [r, g, b]) = (&self.sampled, &self.value);
+            for start in (0..whole).step_by(R::LANES) {
+                let words = [
+                    R::load(&x[start..]),
+                    R::load(&y[start..]),
+                    R::load(&z[start..]),
+                    R::load(&r[start..]),
+                    R::load(&g[start..]),
+                    R::load(&b[start..]),
+                    R::load(&self.pdf[start..]),
+                    R::load(&self.lobe[start..]),
+                ];
+                R::store_records(words, &mut records[start..]);
+            }
+        }
+        for k in whole..len {
             let ([x, y, z], [r, g, b]) = (&self.sampled, &self.value);
             out[usize::from(self.index[k])] = Sample {
                 l: Vec3::new(x[k], y[k], z[k]),
                 weight: Vec3::new(r[k], g[k], b[k]),
                 pdf: self.pdf[k],
-                lobe: if bit(&self.specular_lobe, k) {
-                    Lobe::Specular
-                } else if bit(&self.multiscatter_lobe, k) {
-                    Lobe::Multiscatter
-                } else {
-                    Lobe::Diffuse
-                },
+                lobe: Lobe::from_u32(self.lobe[k].to_bits()).unwrap_or(Lobe::Diffuse),
             };
         }
     }
@@ -894,10 +915,13 @@ pub(crate) struct Streamed {
     pub specular: bool,
 }
 
-/// Bit `k` of a packet's row bits.
+// `Packet::scatter_samples` stores a sample as eight 4-byte words.
+const _: () = assert!(size_of::<Sample>() == 32 && align_of::<Sample>() == 4);
+
+/// A [`Lobe`] as the word of a [`Packet`]'s lobe column: its bits.
 #[inline(always)]
-fn bit(words: &[u64; CHUNK / 64], k: usize) -> bool {
-    words[k / 64] >> (k % 64) & 1 != 0
+const fn lobe_word(lobe: Lobe) -> f32 {
+    f32::from_bits(lobe as u32)
 }
 
 /// Sets the bits `bits` of rows `start..start + 32` (`start` a multiple of the lanes).
@@ -986,8 +1010,6 @@ fn run_packet<
     let two_sided = material.two_sided();
     packet.pad(R::LANES, &material);
     packet.rejected = [0; CHUNK / 64];
-    packet.specular_lobe = [0; CHUNK / 64];
-    packet.multiscatter_lobe = [0; CHUNK / 64];
     let (roughness2, zero) = (R::splat(material.roughness2), R::splat(0.0));
     let none = V3::splat(zero);
     let (streamed, own) = (packet.streamed, &material);
@@ -1039,16 +1061,17 @@ fn run_packet<
             let s = sample_lanes::<R, M>(&material, &params, shared, n, t, v, u);
             store_columns(&mut packet.sampled, start, s.l);
             R::select(accepted, s.pdf, zero).store(&mut packet.pdf[start..]);
-            set_bits(
-                &mut packet.specular_lobe,
-                start,
-                R::bits(s.specular & accepted),
+            let diffuse = R::splat(lobe_word(Lobe::Diffuse));
+            let lobe = R::select(
+                s.specular,
+                R::splat(lobe_word(Lobe::Specular)),
+                R::select(
+                    s.multiscatter,
+                    R::splat(lobe_word(Lobe::Multiscatter)),
+                    diffuse,
+                ),
             );
-            set_bits(
-                &mut packet.multiscatter_lobe,
-                start,
-                R::bits(s.multiscatter & accepted),
-            );
+            R::select(accepted, lobe, diffuse).store(&mut packet.lobe[start..]);
             s.weight
         } else {
             match rows.t {

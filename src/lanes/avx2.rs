@@ -445,6 +445,12 @@ impl Memory for F32x8 {
         ));
     }
     #[inline(always)]
+    fn store_records([a, b, c, d, e, f, g, h]: [Self; 8], dst: &mut [[f32; 8]]) {
+        let dst = &mut dst[..8];
+        let words = [a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0];
+        avx!(store_records8(words, dst.as_mut_ptr().cast()));
+    }
+    #[inline(always)]
     unsafe fn load_rows(row: impl FnMut(usize) -> *const Vec3) -> V3<Self> {
         // SAFETY: the caller's.
         let [x, y, z] = avx!(load_rows8(row));
@@ -554,5 +560,40 @@ pub(crate) unsafe fn store_aos8([x, y, z]: [__m256; 3], p: *mut f32) {
         _mm_storeu_ps(p.add(12), _mm256_extractf128_ps::<1>(m03));
         _mm_storeu_ps(p.add(16), _mm256_extractf128_ps::<1>(m14));
         _mm_storeu_ps(p.add(20), _mm256_extractf128_ps::<1>(m25));
+    }
+}
+
+/// Writes lane `k` of the eight `words` as the eight floats from `p + 8k`, `k` in `0..8`: the
+/// 8 × 8 transpose of the words.
+///
+/// # Safety
+/// AVX is supported; `p` points to 64 writable floats.
+#[inline(always)]
+pub(crate) unsafe fn store_records8([w0, w1, w2, w3, w4, w5, w6, w7]: [__m256; 8], p: *mut f32) {
+    unsafe {
+        // Pairs of words: [a0 b0 a1 b1], [a2 b2 a3 b3] in each half (lanes 0-3, 4-7).
+        let (t0, t1) = (_mm256_unpacklo_ps(w0, w1), _mm256_unpackhi_ps(w0, w1));
+        let (t2, t3) = (_mm256_unpacklo_ps(w2, w3), _mm256_unpackhi_ps(w2, w3));
+        let (t4, t5) = (_mm256_unpacklo_ps(w4, w5), _mm256_unpackhi_ps(w4, w5));
+        let (t6, t7) = (_mm256_unpacklo_ps(w6, w7), _mm256_unpackhi_ps(w6, w7));
+        // Words 0-3 (s0-s3) and 4-7 (s4-s7) of lanes k and k + 4, in each half.
+        let s = [
+            _mm256_shuffle_ps::<0b01_00_01_00>(t0, t2),
+            _mm256_shuffle_ps::<0b11_10_11_10>(t0, t2),
+            _mm256_shuffle_ps::<0b01_00_01_00>(t1, t3),
+            _mm256_shuffle_ps::<0b11_10_11_10>(t1, t3),
+            _mm256_shuffle_ps::<0b01_00_01_00>(t4, t6),
+            _mm256_shuffle_ps::<0b11_10_11_10>(t4, t6),
+            _mm256_shuffle_ps::<0b01_00_01_00>(t5, t7),
+            _mm256_shuffle_ps::<0b11_10_11_10>(t5, t7),
+        ];
+        for k in 0..4 {
+            let (low, high) = (s[k], s[k + 4]);
+            _mm256_storeu_ps(p.add(8 * k), _mm256_permute2f128_ps::<0x20>(low, high));
+            _mm256_storeu_ps(
+                p.add(8 * (k + 4)),
+                _mm256_permute2f128_ps::<0x31>(low, high),
+            );
+        }
     }
 }

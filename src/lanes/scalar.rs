@@ -158,6 +158,10 @@ impl Memory for f32 {
         dst[0] = value.to_vec3();
     }
     #[inline(always)]
+    fn store_records(words: [Self; 8], dst: &mut [[f32; 8]]) {
+        dst[0] = words;
+    }
+    #[inline(always)]
     fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
         get(0)
     }
