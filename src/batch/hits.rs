@@ -20,7 +20,7 @@
 
 use super::grouping::{group_by_id, grouped_runs, has_long_runs};
 use super::kernel::{self, CHUNK, Column, Op, Packet, PacketKernel, Streamed};
-use crate::lanes::{self, Lanes, Memory, V3};
+use crate::lanes::{self, Lanes, Memory, Records, V3};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::is_valid_u_lanes;
 use crate::model::{self, Azimuths, Distribution, Lobe, Material, Sample, is_valid_direction};
@@ -544,19 +544,19 @@ struct Through<P, I> {
 trait Output: Sized {
     /// Writes each row's result to `out[index]`, a vector of `R` at a time where it can
     /// (`in_order`: the indices are consecutive).
-    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], in_order: bool);
+    fn scatter<R: Records>(packet: &Packet, out: &mut [Self], in_order: bool);
 }
 
 impl Output for Vec3 {
     #[inline(always)]
-    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], in_order: bool) {
+    fn scatter<R: Records>(packet: &Packet, out: &mut [Self], in_order: bool) {
         packet.scatter::<R>(out, in_order);
     }
 }
 
 impl Output for Sample {
     #[inline(always)]
-    fn scatter<R: Memory>(packet: &Packet, out: &mut [Self], in_order: bool) {
+    fn scatter<R: Records>(packet: &Packet, out: &mut [Self], in_order: bool) {
         packet.scatter_samples::<R>(out, in_order);
     }
 }
@@ -711,7 +711,7 @@ impl Step<'_, '_, '_> {
     /// # Safety
     /// The CPU supports `R`'s instructions and what `kernel` needs.
     #[inline(always)]
-    unsafe fn on_lanes<R: Memory, T: Output>(&self, packet: &mut Packet, out: &mut [T]) {
+    unsafe fn on_lanes<R: Records, T: Output>(&self, packet: &mut Packet, out: &mut [T]) {
         read_packet::<R>(packet, self.hits, self.reads, self.run);
         // SAFETY: the caller's.
         unsafe { (self.kernel)(self.material, packet) };

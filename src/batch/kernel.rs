@@ -27,7 +27,7 @@
 
 use super::hits::{self, Rows};
 use super::{RgbSlicesMut, Vec3Slices};
-use crate::lanes::{Lanes, Memory, V3};
+use crate::lanes::{Lanes, Memory, Records, V3};
 use crate::model::eval::{Params, Shared, reflection_value};
 use crate::model::geometry::is_valid_lanes;
 use crate::model::sample::sample_lanes;
@@ -846,7 +846,7 @@ impl Packet {
     /// # Panics
     /// If an index is not below `out.len()`.
     #[inline(always)]
-    pub(crate) fn scatter_samples<R: Memory>(&self, out: &mut [Sample], in_order: bool) {
+    pub(crate) fn scatter_samples<R: Records>(&self, out: &mut [Sample], in_order: bool) {
         let len = self.len.min(CHUNK);
         let whole = if in_order { len - len % R::LANES } else { 0 };
         if whole > 0 {

@@ -6,7 +6,7 @@
 
 use super::scalar::RECIP_SQRT_MAGIC;
 use super::{Lanes, V3, WideLanes};
-use crate::lanes::Memory;
+use crate::lanes::{Memory, Records};
 use glam::Vec3;
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
@@ -445,12 +445,6 @@ impl Memory for F32x8 {
         ));
     }
     #[inline(always)]
-    fn store_records([a, b, c, d, e, f, g, h]: [Self; 8], dst: &mut [[f32; 8]]) {
-        let dst = &mut dst[..8];
-        let words = [a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0];
-        avx!(store_records8(words, dst.as_mut_ptr().cast()));
-    }
-    #[inline(always)]
     unsafe fn load_rows(row: impl FnMut(usize) -> *const Vec3) -> V3<Self> {
         // SAFETY: the caller's.
         let [x, y, z] = avx!(load_rows8(row));
@@ -563,13 +557,22 @@ pub(crate) unsafe fn store_aos8([x, y, z]: [__m256; 3], p: *mut f32) {
     }
 }
 
+impl Records for F32x8 {
+    #[inline(always)]
+    fn store_records([a, b, c, d, e, f, g, h]: [Self; 8], dst: &mut [[f32; 8]]) {
+        let dst = &mut dst[..8];
+        let words = [a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0];
+        avx!(store_records8(words, dst.as_mut_ptr().cast()));
+    }
+}
+
 /// Writes lane `k` of the eight `words` as the eight floats from `p + 8k`, `k` in `0..8`: the
 /// 8 × 8 transpose of the words.
 ///
 /// # Safety
 /// AVX is supported; `p` points to 64 writable floats.
 #[inline(always)]
-pub(crate) unsafe fn store_records8([w0, w1, w2, w3, w4, w5, w6, w7]: [__m256; 8], p: *mut f32) {
+unsafe fn store_records8([w0, w1, w2, w3, w4, w5, w6, w7]: [__m256; 8], p: *mut f32) {
     unsafe {
         // Pairs of words: [a0 b0 a1 b1], [a2 b2 a3 b3] in each half (lanes 0-3, 4-7).
         let (t0, t1) = (_mm256_unpacklo_ps(w0, w1), _mm256_unpackhi_ps(w0, w1));

@@ -5,7 +5,7 @@
 //! Loads and stores of three-float vectors go through the AVX2 shuffles of each half; pairs and
 //! runs of eight of a table's neighbours are read by loads and a transpose, not gathers.
 
-use super::avx2::{from_fn8, load_aos8, store_aos8, store_records8};
+use super::avx2::{from_fn8, load_aos8, store_aos8};
 use super::scalar::RECIP_SQRT_MAGIC;
 use super::{Lanes, Memory, V3, WideLanes};
 use glam::Vec3;
@@ -411,36 +411,6 @@ impl Memory for F32x16 {
             ];
             store_aos8(low, p);
             store_aos8(high, p.add(24));
-        });
-    }
-    #[inline(always)]
-    fn store_records([a, b, c, d, e, f, g, h]: [Self; 8], dst: &mut [[f32; 8]]) {
-        let dst = &mut dst[..16];
-        let p: *mut f32 = dst.as_mut_ptr().cast();
-        let [a, b, c, d, e, f, g, h] = [a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0];
-        avx512!({
-            let low = [
-                _mm512_castps512_ps256(a),
-                _mm512_castps512_ps256(b),
-                _mm512_castps512_ps256(c),
-                _mm512_castps512_ps256(d),
-                _mm512_castps512_ps256(e),
-                _mm512_castps512_ps256(f),
-                _mm512_castps512_ps256(g),
-                _mm512_castps512_ps256(h),
-            ];
-            let high = [
-                _mm512_extractf32x8_ps::<1>(a),
-                _mm512_extractf32x8_ps::<1>(b),
-                _mm512_extractf32x8_ps::<1>(c),
-                _mm512_extractf32x8_ps::<1>(d),
-                _mm512_extractf32x8_ps::<1>(e),
-                _mm512_extractf32x8_ps::<1>(f),
-                _mm512_extractf32x8_ps::<1>(g),
-                _mm512_extractf32x8_ps::<1>(h),
-            ];
-            store_records8(low, p);
-            store_records8(high, p.add(64));
         });
     }
     #[inline(always)]

@@ -263,13 +263,6 @@ pub trait Memory: Lanes {
     /// # Panics
     /// If `dst` is shorter.
     fn store_aos(value: V3<Self>, dst: &mut [glam::Vec3]);
-    /// Writes lane `k` of the eight `words` as the record `dst[k]`, for `k` in
-    /// `0..`[`Memory::LANES`]: on AVX2 an 8 × 8 transpose in registers and a 32-byte store per
-    /// record.
-    ///
-    /// # Panics
-    /// If `dst` is shorter.
-    fn store_records(words: [Self; 8], dst: &mut [[f32; 8]]);
     /// The vectors at `row(0)`, …, `row(LANES − 1)`, one per lane: on AVX2 each read with the
     /// four bytes after it (one 16-byte load) and transposed in registers, elsewhere a float at a
     /// time into its lane ([`Memory::from_fn`]).
@@ -288,6 +281,18 @@ pub trait Memory: Lanes {
     fn from_fn(get: impl FnMut(usize) -> f32) -> Self;
     /// Bit `k` set when lane `k` of `mask` is true.
     fn bits(mask: Self::Mask) -> u32;
+}
+
+/// Storing lanes as records, for the types that move the shading points' data in and out of
+/// their packets (`f32`, and AVX2's lanes on x86-64: `batch::hits`).
+pub trait Records: Memory {
+    /// Writes lane `k` of the eight `words` as the record `dst[k]`, for `k` in
+    /// `0..`[`Memory::LANES`]: on AVX2 an 8 × 8 transpose in registers and a 32-byte store per
+    /// record.
+    ///
+    /// # Panics
+    /// If `dst` is shorter.
+    fn store_records(words: [Self; 8], dst: &mut [[f32; 8]]);
 }
 
 /// The vectors at `row(0)`, …, `row(LANES − 1)`, one per lane, a float at a time straight into

@@ -243,14 +243,6 @@ impl<R: Memory> Memory for Pair<R> {
         );
     }
     #[inline(always)]
-    fn store_records([a, b, c, d, e, f, g, h]: [Self; 8], dst: &mut [[f32; 8]]) {
-        R::store_records([a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0], dst);
-        R::store_records(
-            [a.1, b.1, c.1, d.1, e.1, f.1, g.1, h.1],
-            &mut dst[R::LANES..],
-        );
-    }
-    #[inline(always)]
     fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
         Pair(R::from_fn(&mut get), R::from_fn(|k| get(R::LANES + k)))
     }

@@ -1,6 +1,6 @@
 //! One lane: `f32` and `f64` themselves, for the per-call functions and the portable kernel.
 
-use super::{Lanes, Memory, V3, WideLanes};
+use super::{Lanes, Memory, Records, V3, WideLanes};
 use glam::Vec3;
 
 impl Lanes for f32 {
@@ -158,15 +158,18 @@ impl Memory for f32 {
         dst[0] = value.to_vec3();
     }
     #[inline(always)]
-    fn store_records(words: [Self; 8], dst: &mut [[f32; 8]]) {
-        dst[0] = words;
-    }
-    #[inline(always)]
     fn from_fn(mut get: impl FnMut(usize) -> f32) -> Self {
         get(0)
     }
     #[inline(always)]
     fn bits(mask: bool) -> u32 {
         u32::from(mask)
+    }
+}
+
+impl Records for f32 {
+    #[inline(always)]
+    fn store_records(words: [Self; 8], dst: &mut [[f32; 8]]) {
+        dst[0] = words;
     }
 }
