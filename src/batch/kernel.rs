@@ -847,6 +847,7 @@ impl Packet {
     /// If an index is not below `out.len()`.
     #[inline(always)]
     pub(crate) fn scatter_samples<R: Records>(&self, out: &mut [Sample], in_order: bool) {
+        let ([x, y, z], [r, g, b]) = (&self.sampled, &self.value);
         let len = self.len.min(CHUNK);
         let whole = if in_order { len - len % R::LANES } else { 0 };
         if whole > 0 {
@@ -858,7 +859,6 @@ impl Packet {
             let records = unsafe {
                 std::slice::from_raw_parts_mut(out.as_mut_ptr().cast::<[f32; 8]>(), out.len())
             };
-            let ([x, y, z], [r, g, b]) = (&self.sampled, &self.value);
             for start in (0..whole).step_by(R::LANES) {
                 let words = [
                     R::load(&x[start..]),
@@ -874,7 +874,6 @@ impl Packet {
             }
         }
         for k in whole..len {
-            let ([x, y, z], [r, g, b]) = (&self.sampled, &self.value);
             out[usize::from(self.index[k])] = Sample {
                 l: Vec3::new(x[k], y[k], z[k]),
                 weight: Vec3::new(r[k], g[k], b[k]),
