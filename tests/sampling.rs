@@ -766,3 +766,58 @@ fn the_slope_starts_are_the_inverse_of_the_slope_cdf() {
         "the start misses u by {worst:.2e} in the CDF"
     );
 }
+
+/// Beckmann's visible slopes solve Jakob's CDF to the iteration's tolerance, per call and in
+/// the kernels, wherever the iteration stops (its residual measured, or bounded after a small
+/// step): the slope of each sample at roughness 1, recovered from `l` in f64, is put in the
+/// double-precision CDF, from grazing to near-normal incidence and out to the ends of `u1`.
+#[test]
+fn beckmann_visible_slopes_solve_the_slope_cdf() {
+    let m = Material {
+        masking: Masking::Smith,
+        roughness: 1.0,
+        diffuse: Vec3::ZERO,
+        ..Material::DEFAULT
+    };
+    let mut u1: Vec<f64> = (1..2048).map(|k| f64::from(k) / 2048.0).collect();
+    u1.extend([1e-7, 1e-5, 1e-3, 1.0 - 1e-3, 1.0 - 1e-5, 1.0 - 1e-7]);
+    let u: Vec<[f32; 3]> = u1.iter().map(|&u| [0.5, u as f32, 0.5]).collect();
+    let (mut worst, mut checked) = (0.0f64, 0);
+    for cos_theta in [0.02, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 0.9999] {
+        let theta = f64::acos(cos_theta);
+        let v = Vec3::new(theta.sin() as f32, 0.0, cos_theta as f32);
+        let v_hat = v.as_dvec3().normalize();
+        let (cdf, whole) = slope_cdf(v_hat.x.atan2(v_hat.z));
+        let per_call = u.iter().map(|&u| model::sample(&m, Vec3::Z, v, u));
+        let kernels = kernel_samples(&m, Vec3::Z, None, v, &u);
+        for (s, &u) in per_call.chain(kernels).zip(u.iter().cycle()) {
+            if s.pdf == 0.0 {
+                continue;
+            }
+            // The micro-normal reflecting v into l, and its slope along the view's azimuth.
+            let wm = (s.l.as_dvec3().normalize() + v_hat).normalize();
+            assert!(
+                wm.y.abs() <= 1e-6,
+                "u {u:?}: micro-normal {wm} off the plane of v"
+            );
+            let x = -wm.x / wm.z;
+            let error = (cdf(x) / whole - f64::from(u[1])).abs();
+            // The iteration's tolerance is 1e-6 (measured 1.08e-6 at worst); near the normal
+            // the sampler's θ, from the f32 cos θ, is off by up to an ulp of cos θ over sin θ
+            // (4e-6 at cos θ = 0.9999, 1.2e-6 in u): measured 2.8e-6 there.
+            let bound = if cos_theta > 0.999 { 4e-6 } else { 1.5e-6 };
+            assert!(
+                error <= bound,
+                "cos θ {cos_theta}, u1 {}: the slope {x} misses u1 by {error:.2e}",
+                u[1]
+            );
+            worst = worst.max(error);
+            checked += 1;
+        }
+    }
+    eprintln!("{checked} visible slopes within {worst:.2e} of u1 in the CDF");
+    assert!(
+        4 * checked >= 3 * 9 * 2 * u.len(),
+        "only {checked} samples above the surface"
+    );
+}

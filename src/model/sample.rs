@@ -563,10 +563,36 @@ fn ggx_visible_normal_unit<R: Lanes>(wo: V3<R>, u1: R, (s, c): (R, R)) -> V3<R> 
     t1.scale(p1) + t2.scale(p2) + wo.scale(p3)
 }
 
+/// `√π / 2`: `dx/db = √π/2 · e^{x²}` for `b = erf(x)`.
+const SQRT_PI_2: f32 = 0.886_226_9;
+
+/// The largest change of slope `|h|` for which [`slope_after_step`] is used: the series is then
+/// within `2e-8 · max(1, |x|)` of `erf⁻¹` (measured against a bisection in f64) for every slope
+/// of an `f32` `b` (`|x| < 3.9`), a fraction of an ulp of the micro-normal it gives.
+const SERIES_STEP: f32 = 1e-2;
+
+/// `erf⁻¹(erf(x) + Δb)` with `h = Δb · dx/db` at `x`, by Taylor's series of `erf⁻¹` about
+/// `erf(x)` to the fourth order: the derivatives of `x(b)` are `g`, `2x g²`, `2(1 + 4x²) g³` and
+/// `4x(7 + 12x²) g⁴` with `g = dx/db`, so that `x + h + x h² + (1 + 4x²) h³/3 + x(7 + 12x²) h⁴/6`.
+///
+/// Why it holds (Newton's step): the residual of a step `δ` from `b` is `C''(ξ) δ²/2` for a
+/// `ξ` between `b` and `b − δ`, with `|C''| = N tan θ · dx/db` (`N` the normalization), which
+/// grows with `|x|`; over a step with `|h| ≤` [`SERIES_STEP`] it changes by a factor below
+/// 1.1, so that `N tan θ |δ| |h|` bounds the residual (twice the estimate at `b`).
+#[inline(always)]
+fn slope_after_step<R: Lanes>(x: R, h: R) -> R {
+    let x2 = sqr(x);
+    let h3 = (x2 * 4.0 + 1.0) * (1.0 / 3.0) + x * (x2 * 12.0 + 7.0) * (1.0 / 6.0) * h;
+    x + h * (R::splat(1.0) + h * (x + h * h3))
+}
+
 /// Jakob 2014: a visible slope of Beckmann with α = 1 seen from the unit `wo`, rotated into the
 /// frame of `wo`'s azimuth. Newton–bisection inversion of the slope CDF in the `erf` domain,
-/// from the tabulated solution ([`super::slope_starts`]) rather than Jakob's fitted guess;
-/// `(s, c) = sin_cos_turn(u2)`.
+/// from the tabulated solution ([`super::slope_starts`]) rather than Jakob's fitted guess. A
+/// lane has converged where its residual in `C` is below 1e-6, measured, or bounded after a
+/// small step, whose slope then comes from [`slope_after_step`] without another evaluation of
+/// `C` (the common case from the tabulated start: one evaluation, not two); `(s, c) =
+/// sin_cos_turn(u2)`.
 #[inline(always)]
 fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R, (s, c): (R, R)) -> (R, R) {
     let (zero, one) = (R::splat(0.0), R::splat(1.0));
@@ -593,17 +619,20 @@ fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R, (s, c): (R, R
     let tan_theta_pi = tan_theta * FRAC_1_SQRT_PI;
     let normalization = (one + c_max + tan_theta_pi * exp(-sqr(cot_theta))).recip();
     let mut done = at_normal;
-    // erf⁻¹(b) of the last step (the slope wherever that step converged).
+    // The slope x = erf⁻¹(b) of each lane, for a converged lane that of its solution.
     let mut x = zero;
+    let tolerance = R::splat(1e-6);
     // An opaque count: ten copies of the step unrolled would bloat every kernel.
     for _ in 0..std::hint::black_box(10) {
         // Keep b inside the bracket; also catches a NaN.
         let inside = a.le(b) & b.le(c_max);
         b = R::select(inside, b, (a + c_max) * 0.5);
-        x = erf_inv(b);
-        let value = normalization * (one + b + tan_theta_pi * exp(-sqr(x))) - u1;
+        // A converged lane keeps its slope (which may come from the series below).
+        x = R::select(done, x, erf_inv(b));
+        let gaussian = exp(-sqr(x));
+        let value = normalization * (one + b + tan_theta_pi * gaussian) - u1;
         let derivative = normalization * (one - x * tan_theta);
-        done = done | value.abs().lt(R::splat(1e-6));
+        done = done | value.abs().lt(tolerance);
         if R::bits(!done) == 0 {
             break;
         }
@@ -612,7 +641,23 @@ fn beckmann_visible_slope_unit<R: Memory>(wo: V3<R>, u1: R, u2: R, (s, c): (R, R
         let low = !zero.lt(value) & !done;
         c_max = R::select(high, b, c_max);
         a = R::select(low, b, a);
-        b = R::select(done, b, b - value / derivative);
+        let step = value / derivative;
+        let next = b - step;
+        // The step's change of slope to first order, h = −step · dx/db with dx/db = √π/2 ·
+        // e^{x²}; where it is small, the step's own residual is bounded and the slope at `next`
+        // is a series in h, so that the lane needs no further evaluation of C.
+        let h = -(step * SQRT_PI_2) / gaussian;
+        let predicted = !done
+            & h.abs().le(R::splat(SERIES_STEP))
+            & a.le(next)
+            & next.le(c_max)
+            & (normalization * tan_theta * step.abs() * h.abs()).lt(tolerance);
+        x = R::select(predicted, slope_after_step(x, h), x);
+        b = R::select(done, b, next);
+        done = done | predicted;
+        if R::bits(!done) == 0 {
+            break;
+        }
     }
     // A lane still not converged after the last step moved its b since.
     if R::bits(!done) != 0 {

@@ -14,8 +14,10 @@
 //! bilinearly: within 1e-3 of `u` in `C` (7.2e-4 at worst of 20,000 random points, in
 //! `tests/sampling.rs`), so that one step reaches the iteration's tolerance of 1e-6. In a
 //! simulation of the iteration on the inputs of `make bench` (m from 0.1 to 0.5, `cos θ_o`
-//! uniform in `[0.05, 1]`), a vector of 16 lanes needs 2.07 evaluations on average from this
-//! start and 3.07 from the fitted guess.
+//! uniform in `[0.05, 1]`), a vector of 16 lanes needed 2.07 evaluations on average from this
+//! start and 3.07 from the fitted guess, when each step was checked by evaluating `C` again;
+//! the sampler now bounds the residual of a small step instead (`slope_after_step` in
+//! [`mod@super::sample`]), so that a lane one step from its start needs no second evaluation.
 //!
 //! The grid is uniform in `θ` (over `[0, π/2]`) and in `c(u) = (u + 1 − √(1 − u))/2`: the
 //! solution has a square-root edge at `u = 1` (the density of `b` vanishes at `erf(cot θ)`,
